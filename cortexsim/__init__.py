@@ -1,0 +1,27 @@
+"""cortexsim: topology-representing maps in brains and robots.
+
+After Schulten & Zeller, *Topology Representing Maps and Brain Function*.
+Heavy modules (Taichi) load on first use, so ``import cortexsim`` is cheap.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "SOM": ("cortexsim.models.som", "SOM"),
+    "ElasticNet": ("cortexsim.models.elastic_net", "ElasticNet"),
+    "CorticalFeatures": ("cortexsim.features.cortical", "CorticalFeatures"),
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        mod, attr = _LAZY[name]
+        return getattr(importlib.import_module(mod), attr)
+    raise AttributeError(f"module 'cortexsim' has no attribute {name!r}")
+
+
+__all__ = ["__version__", *_LAZY]

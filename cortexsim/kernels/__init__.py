@@ -1,0 +1,37 @@
+"""Taichi kernels shared by every model in cortexsim and by the robot.
+
+Kernels are compiled per *structure* (dimension D, which input dimensions are
+periodic and with what period, sheet topology, execution mode) by small
+factories that cache them, so that these choices are compile-time constants
+and the inner loops unroll.  All state lives in Taichi ndarrays owned by the
+models; kernels never keep hidden state.
+
+Execution modes (see docs/architecture.md, "Kernel design"):
+
+``serial``
+    One launch runs a whole chunk of online steps in one thread.  No launch
+    or synchronisation overhead per step: fastest on CPUs, where a
+    parallel offload costs tens of microseconds.
+``parallel``
+    One launch still runs a chunk of steps (statically unrolled), but each
+    step is a sequence of parallel loops over units: a blocked arg-min
+    reduction for the winner, then the update of all units.  Fastest on GPUs
+    and for very large sheets on many-core CPUs.
+
+In both modes stimulus t+1 sees the weights after stimulus t (exact online
+semantics).
+"""
+
+from .bmu import find_bmus
+from .som import SomKernel, make_som_kernel
+from .elastic_net import ElasticNetKernel, make_elastic_net_kernel
+from .modes import resolve_mode
+
+__all__ = [
+    "find_bmus",
+    "SomKernel",
+    "make_som_kernel",
+    "ElasticNetKernel",
+    "make_elastic_net_kernel",
+    "resolve_mode",
+]

@@ -1,0 +1,46 @@
+"""Shared fixtures.
+
+``arch``: kernel tests run once per Taichi backend available here among
+``cpu`` and ``vulkan`` (Mesa's lavapipe gives a Vulkan device on any machine,
+so the GPU code path is tested without a GPU).  Restrict with
+``CORTEXSIM_TEST_ARCHS=cpu`` (comma-separated).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))  # for tests/reference.py
+
+
+def _test_archs() -> list[str]:
+    from cortexsim import backend
+
+    wanted = os.environ.get("CORTEXSIM_TEST_ARCHS", "cpu,vulkan").split(",")
+    have = backend.available_archs()
+    return [a for a in wanted if a in have]
+
+
+TEST_ARCHS = _test_archs()
+if "vulkan" not in TEST_ARCHS:  # say so, never skip silently
+    print("note: no Vulkan device here; GPU-path kernel tests run on cpu only "
+          "(install mesa-vulkan-drivers libvulkan1 for lavapipe)", file=sys.stderr)
+
+
+@pytest.fixture(params=TEST_ARCHS)
+def arch(request) -> str:
+    """Initialise Taichi on each test arch in turn (re-initialising when it changes)."""
+    from cortexsim import backend
+
+    return backend.init(request.param)
+
+
+@pytest.fixture
+def cpu() -> str:
+    from cortexsim import backend
+
+    return backend.init("cpu")
