@@ -3,6 +3,9 @@
     cortexsim run PRESET [--arch A] [--steps N] [--seed S] [--out DIR] [--quiet]
     cortexsim resume DIR [--arch A]
     cortexsim info                      # backends available here, versions
+    cortexsim analyse RUN_DIR / compare RUN_DIR...   (cortexsim.analysis.cli)
+    cortexsim sweep PRESET --param PATH=a:b:n ...     (cortexsim.sweeps.cli)
+    cortexsim robot demo|train|evaluate ...           (robot.cli)
 
 Errors a user can cause (bad preset, missing backend, ...) print one line,
 ``error: <field>: <what is allowed>``, and exit with status 2; an
@@ -22,7 +25,19 @@ from .errors import CortexsimError
 # Subcommands contributed by other layers: name -> "module:function" where the
 # function takes the subparsers object and registers its commands.  Imported
 # lazily so that `cortexsim run` never pays for (or breaks on) ray or mujoco.
-EXTENSIONS: dict[str, str] = {}
+EXTENSIONS: dict[str, str] = {
+    "analyse": "cortexsim.analysis.cli:register",       # analyse, compare
+    "sweep": "cortexsim.sweeps.cli:register",           # sweep
+    "robot": "cortexsim.cli:_register_robot",           # robot demo/train/evaluate
+}
+
+
+def _register_robot(sub) -> None:
+    """``cortexsim robot ...``: the robot package adds its commands under it."""
+    from robot.cli import register
+
+    r = sub.add_parser("robot", help="the simulated SoftArm: demo, train, evaluate")
+    register(r.add_subparsers(dest="robot_command", required=True))
 
 
 def _cmd_run(args: argparse.Namespace) -> int:

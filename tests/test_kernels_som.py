@@ -115,3 +115,24 @@ def test_elastic_net_steps_equal_numpy(arch, torus, mode):
     for t in range(12):
         yr = _elastic_net_reference(yr, x[t].astype(np.float64), H, W, float(K[t]), 0.3, 0.4, torus)
     np.testing.assert_allclose(yt, yr, atol=2e-5)
+
+
+@pytest.mark.parametrize("mode", ["serial", "parallel"])
+def test_output_dimensions_are_learned_but_not_matched(arch, mode):
+    """n_match: the winner comes from the first dims only; all dims follow eq. [7]."""
+    H, W, D, M = 5, 6, 4, 2
+    rng = np.random.default_rng(4)
+    w0 = rng.random((H * W, D)).astype(np.float32)
+    x = rng.random((30, D)).astype(np.float32)
+    sig = np.full(30, 1.3, np.float32)
+    eps = np.full(30, 0.4, np.float32)
+    k = make_som_kernel(H, W, D, (0.0,) * D, True, mode, 4.0, n_match=M)
+    wt, win = w0.copy(), np.zeros(30, np.int32)
+    k.train(wt, x, sig, eps, win, 0, 30)
+    wr = w0.astype(np.float64)
+    for t in range(30):
+        s = int(np.argmin(((x[t, :M] - wr[:, :M]) ** 2).sum(1)))
+        assert win[t] == s
+        h = np.exp(-ref.lattice_d2((H, W), s, True) / (2 * 1.3 ** 2))
+        wr += 0.4 * h[:, None] * (x[t] - wr)
+    np.testing.assert_allclose(wt, wr, atol=2e-5)

@@ -45,7 +45,8 @@ class SomKernel:
     """
 
     def __init__(self, height: int, width: int, dim: int, periods: tuple[float, ...],
-                 torus: bool, mode: str, truncate: float, unroll: int = 8):
+                 torus: bool, mode: str, truncate: float, unroll: int = 8,
+                 n_match: int | None = None):
         from .geometry import make_wrap_diff, make_wrap_value
 
         self.height, self.width, self.dim = height, width, dim
@@ -54,6 +55,8 @@ class SomKernel:
         self.unroll = unroll
         self.n_units = height * width
         H, W, D, N = height, width, dim, self.n_units
+        M = dim if n_match is None else n_match  # leading dims that take part in the winner search
+        self.n_match = M
         trunc = self.truncate
         wrap_diff = make_wrap_diff(periods)
         wrap_value = make_wrap_value(periods)
@@ -70,7 +73,7 @@ class SomKernel:
             bi = lo
             for i in range(lo, hi):
                 d = 0.0
-                for k in ti.static(range(D)):
+                for k in ti.static(range(M)):
                     e = wrap_diff(x[t, k], w[i, k], k)
                     d += e * e
                 if d < best:
@@ -109,7 +112,7 @@ class SomKernel:
                 # loop-carried dependence, so LLVM vectorises it
                 for i in range(N):
                     d = 0.0
-                    for k in ti.static(range(D)):
+                    for k in ti.static(range(M)):
                         e = wrap_diff(x[t, k], w[i, k], k)
                         d += e * e
                     dist[i] = d
@@ -264,13 +267,21 @@ class SomKernel:
 
 @lru_cache(maxsize=64)
 def make_som_kernel(height: int, width: int, dim: int, periods: tuple[float, ...],
-                    torus: bool, mode: str, truncate: float = 4.0) -> SomKernel:
-    """A cached :class:`SomKernel` for this structure (compiled on first use)."""
+                    torus: bool, mode: str, truncate: float = 4.0,
+                    n_match: int | None = None) -> SomKernel:
+    """A cached :class:`SomKernel` for this structure (compiled on first use).
+
+    ``n_match``: only the first n_match dimensions choose the winner; the
+    others (e.g. the motor vector V_j of seed eq. [6]) are output dimensions,
+    learned by the same rule [7] but not matched.  None: all dimensions.
+    """
+    if n_match is not None and not 1 <= n_match <= dim:
+        raise ValueError(f"n_match must be in 1..{dim}, got {n_match}")
     if height < 1 or width < 1:
         raise ValueError("sheet height and width must be >= 1")
     if not math.isfinite(truncate) or truncate <= 0:
         raise ValueError("truncate must be > 0")
-    return SomKernel(height, width, dim, periods, torus, mode, truncate)
+    return SomKernel(height, width, dim, periods, torus, mode, truncate, n_match=n_match)
 
 
 from ..backend import on_reinit as _on_reinit  # noqa: E402

@@ -207,11 +207,20 @@ class SheetModel:
             raise ConfigError("weights", f"must have {self.n_features_in_} features, got {v.shape[1]}")
         self._w.from_numpy(check_finite(v, "weights"))
 
+    @property
+    def n_match_(self) -> int:
+        """How many leading dimensions choose the winner (all, unless a subclass says otherwise)."""
+        return self.n_features_in_
+
     def _bmus(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Winner search on the matched dimensions; X may hold just those or all D."""
         self._check_fitted()
         x = check_finite(np.atleast_2d(np.asarray(X, dtype=np.float32)))
-        self._check_dim(x)
-        return find_bmus(self._w.to_numpy(), x, self._periods)
+        m = self.n_match_
+        if x.ndim != 2 or x.shape[1] not in (m, self.n_features_in_):
+            want = f"{m} or {self.n_features_in_}" if m != self.n_features_in_ else f"{m}"
+            raise ConfigError("X", f"must have shape (n, {want}), got {x.shape}")
+        return find_bmus(self._w.to_numpy()[:, :m], x[:, :m], self._periods[:m])
 
     def predict(self, X) -> np.ndarray:
         """Index (row-major) of the winning unit for each sample."""

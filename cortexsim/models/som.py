@@ -37,6 +37,10 @@ class SOM(SheetModel):
     random_state : seed (int) for the initial weights and the stimulus stream.
     arch : Taichi backend (``auto``, ``cpu``, ``cuda``, ``vulkan``, ``metal``).
     kernel_mode : ``auto``, ``serial`` or ``parallel`` (see cortexsim.kernels).
+    n_match : only the first n_match input dimensions choose the winner; the
+        remaining ones are *outputs* attached to each unit (e.g. the motor
+        vector V_j of seed eq. [6]) that eq. [7] moves towards the presented
+        values without their taking part in the match.  None: all dimensions.
     """
 
     _kind = "som"
@@ -46,9 +50,13 @@ class SOM(SheetModel):
                  sigma: float | Sequence[float] = (8.0, 1.0),
                  epsilon: float | Sequence[float] = (0.5, 0.01), n_steps: int = 100_000,
                  truncate: float = 4.0, init: str = "random", random_state: int | None = None,
-                 arch: str | None = None, kernel_mode: str = "auto", chunk_size: int = 65_536):
+                 arch: str | None = None, kernel_mode: str = "auto", chunk_size: int = 65_536,
+                 n_match: int | None = None):
         super().__init__(shape, dim, topology, periods, n_steps, init, random_state, arch,
                          kernel_mode, chunk_size)
+        if n_match is not None and not (isinstance(n_match, int) and n_match >= 1):
+            raise ConfigError("n_match", f"must be None or an integer >= 1, got {n_match!r}")
+        self.n_match = n_match
         self.sigma = sigma
         self.epsilon = epsilon
         self.truncate = truncate
@@ -59,9 +67,16 @@ class SOM(SheetModel):
         if not (isinstance(truncate, (int, float)) and np.isfinite(truncate) and truncate > 0):
             raise ConfigError("truncate", f"must be a number > 0, got {truncate!r}")
 
+    @property
+    def n_match_(self) -> int:
+        return self.n_features_in_ if self.n_match is None else self.n_match
+
     def _build_kernel(self) -> None:
+        if self.n_match is not None and self.n_match > self.n_features_in_:
+            raise ConfigError("n_match", f"must be at most the input dimension {self.n_features_in_}, got {self.n_match}")
         self._kernel = make_som_kernel(self.shape[0], self.shape[1], self.n_features_in_,
-                                       self._periods, self.torus, self._mode, float(self.truncate))
+                                       self._periods, self.torus, self._mode, float(self.truncate),
+                                       n_match=self.n_match)
 
     def _present(self, x: np.ndarray, t0: int) -> None:
         import taichi as ti
