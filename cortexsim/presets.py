@@ -51,13 +51,20 @@ SCHEMA = {
         "init": Field(str, "retinotopic", choices=("random", "retinotopic")),
     },
     "features": {
-        "kind": Field(str, "cortical", choices=("cortical",)),
+        "kind": Field(str, "cortical", choices=("cortical", "images")),
         "extent": Field(list, None, item_kind=float, length=2,
                         check=lambda v: all(x > 0 for x in v), describe="[Lx, Ly], both > 0"),
         "periodic": Field(bool, True),
         "q": Field((float, list), 5.0, check=_q, describe="a number >= 0 or [q_min, q_max] with 0 <= q_min <= q_max"),
         "z": Field(float, 4.0, check=non_negative, describe=">= 0"),
         "z_mode": Field(str, "binary", choices=("binary", "uniform")),
+        # kind = "images": local features of natural images (cortexsim.features.images)
+        "images": Field(list, ["camera"], item_kind=str, length=(1, 64),
+                        doc="scikit-image sample names"),
+        "gain": Field(float, 8.0, check=non_negative, describe=">= 0"),
+        "sigma_d": Field(float, 1.0, check=positive, describe="> 0 (pixels)"),
+        "window": Field(float, 4.0, check=positive, describe="> 0 (pixels)"),
+        "stride": Field(int, 2, check=lambda v: v >= 1, describe="an integer >= 1"),
     },
     "train": {
         "n_steps": Field(int, 400_000, check=lambda v: v >= 1, describe="an integer >= 1"),

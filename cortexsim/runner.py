@@ -44,8 +44,15 @@ class RunInterrupted(CortexsimError):
         super().__init__(f"interrupted at step {step}; checkpoint written. Continue with: cortexsim resume {run_dir}")
 
 
-def build_source(cfg: dict[str, Any]) -> CorticalFeatures:
+def build_source(cfg: dict[str, Any]):
+    """The stimulus source a preset's [features] table describes."""
     f = cfg["features"]
+    if f["kind"] == "images":
+        from .features.images import ImageFeatures
+
+        return ImageFeatures(images=tuple(f["images"]), extent=tuple(f["extent"]), gain=f["gain"],
+                             periodic=f["periodic"], sigma_d=f["sigma_d"], window=f["window"],
+                             stride=f["stride"])
     q = f["q"] if isinstance(f["q"], float) else tuple(f["q"])
     return CorticalFeatures(extent=tuple(f["extent"]), periodic=f["periodic"], q=q, z=f["z"],
                             z_mode=f["z_mode"])
@@ -272,8 +279,16 @@ def _write_map_png(run_dir: Path, weights: np.ndarray, cfg: dict[str, Any], meta
     fig, ax = plt.subplots(figsize=(6, 6))
     title = (f"{cfg['experiment']['name']}: {cfg['experiment']['model']} "
              f"{weights.shape[0]}x{weights.shape[1]}, seed {meta['seed']}, {meta['arch']}")
-    plot_orientation_ocularity(phi, q=q, od=od, ax=ax, periodic=cfg["sheet"]["topology"] == "torus",
-                               title=title)
+    periodic = cfg["sheet"]["topology"] == "torus"
+    od_map = od if np.ptp(od) > 1e-6 * (1 + np.abs(od).max()) else None
+    try:
+        plot_orientation_ocularity(phi, q=q, od=od_map, ax=ax, periodic=periodic, title=title)
+    except CortexsimError as exc:
+        # e.g. a sheet below the orientation threshold (q ~ 0): no pinwheels to
+        # find, but the run is still complete and worth a picture
+        ax.clear()
+        plot_orientation_ocularity(phi, q=q, od=od_map, ax=ax, periodic=periodic, pinwheels=False,
+                                   title=f"{title}\n(pinwheels not drawn: {exc})")
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=120, bbox_inches="tight",
                 metadata={"Description": f"cortexsim {meta['versions']['cortexsim']} seed={meta['seed']} arch={meta['arch']}"})

@@ -115,3 +115,24 @@ def test_cli_ctrl_c_writes_checkpoint_and_exits_130(tmp_path):
     assert info["status"] == "interrupted" and 0 < info["step"] < 3_000_000
     _, meta = load_npz(out / "checkpoint.npz")
     assert meta["step"] == info["step"]
+
+
+def test_structureless_map_still_completes_with_a_figure(tmp_path):
+    """q = 0 and z = 0: nothing to find in the map, yet the run completes and draws it."""
+    cfg = {**SMALL, "features": {"q": 0.0, "z": 0.0}, "train": {**SMALL["train"], "n_steps": 2_000}}
+    run = start_run(cfg, tmp_path / "flat", progress=False)
+    assert json.loads((run / "run.json").read_text())["status"] == "complete"
+    assert (run / "map.png").stat().st_size > 1000
+
+
+def test_image_features_preset_builds_an_image_source():
+    from cortexsim.runner import build_source
+
+    cfg = validate_preset({"sheet": {"shape": [16, 16]}, "features": {"kind": "images", "images": ["camera"],
+                                                                      "gain": 4.0, "stride": 8}})
+    src = build_source(cfg)
+    x = src.sample(100, np.random.default_rng(0))
+    assert x.shape == (100, 5) and np.isfinite(x).all()
+    assert (x[:, :2] >= 0).all() and (x[:, 0] <= 16).all()
+    with pytest.raises(ConfigError, match="features.images"):
+        validate_preset({"features": {"kind": "images", "images": []}})

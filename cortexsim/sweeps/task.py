@@ -1,0 +1,85 @@
+"""What one Ray task of a sweep does: run (or finish) one grid point and measure it.
+
+A task function has the signature ``task(base_cfg, overrides, run_dir, options) -> dict``
+and returns the order-parameter columns of the point's table row.  It runs in
+a Ray worker process, so it initialises Taichi itself (``ensure_init`` inside
+``start_run``).  :func:`run_preset_point` is the default; experiments that need
+more than a preset (e.g. the hysteresis protocol of
+:mod:`cortexsim.sweeps.protocols`) supply their own with the same signature.
+
+Test hook: when ``options["fail"]`` is true the task raises
+:class:`InjectedFailure` before doing anything.  The engine sets it for points
+whose key contains one of the ``;``-separated substrings of the environment
+variable ``CORTEXSIM_SWEEP_FAIL`` (read by the driver, so it works on any cluster).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from typing import Any, Callable
+
+TaskFn = Callable[[dict, dict, str, dict], dict]
+FAIL_ENV = "CORTEXSIM_SWEEP_FAIL"
+
+
+class InjectedFailure(RuntimeError):
+    """Raised by a task on purpose (the ``CORTEXSIM_SWEEP_FAIL`` test hook)."""
+
+
+def guarded(task: TaskFn, base_cfg: dict, overrides: dict, run_dir: str, options: dict) -> dict:
+    """Run ``task`` in the worker and turn any exception into data.
+
+    Exceptions with custom constructors (e.g. ``ConfigError(field, message)``)
+    do not survive Ray's pickling back to the driver, so the worker returns
+    ``{"error": "Type: message", "traceback": ...}`` instead of raising.
+    """
+    import traceback
+
+    try:
+        return {"row": task(base_cfg, overrides, run_dir, options)}
+    except Exception as exc:  # reported in the table, never dropped
+        return {"error": f"{type(exc).__name__}: {exc}"[:500], "traceback": traceback.format_exc()[-4000:]}
+
+
+def run_status(run_dir: Path) -> str | None:
+    """The ``status`` of a run folder's run.json (None when there is none)."""
+    p = Path(run_dir) / "run.json"
+    if not p.is_file():
+        return None
+    try:
+        return json.loads(p.read_text()).get("status")
+    except json.JSONDecodeError:
+        return None
+
+
+def run_preset_point(base_cfg: dict[str, Any], overrides: dict[str, Any], run_dir: str,
+                     options: dict[str, Any]) -> dict[str, Any]:
+    """Run the preset with ``overrides`` into ``run_dir`` and return its order parameters.
+
+    A complete run folder (the driver died after the task finished) is only
+    measured; an unfinished one with a checkpoint is resumed; one without is
+    started afresh.  ``options``: ``arch`` (overrides experiment.arch),
+    ``late_fraction`` (of training averaged over), ``fail`` (test hook).
+    """
+    if options.get("fail"):
+        raise InjectedFailure(f"{FAIL_ENV} asked this point to fail")
+    from ..presets import with_overrides
+    from ..runner import resume_run, start_run
+    from .measure import measure_run
+
+    changes = dict(overrides)
+    if options.get("arch"):
+        changes["experiment.arch"] = options["arch"]
+    cfg = with_overrides(base_cfg, **changes)
+    rd = Path(run_dir)
+    status = run_status(rd)
+    if status != "complete":
+        if status is not None and (rd / "checkpoint.npz").is_file():
+            resume_run(rd, progress=False, arch=options.get("arch"))
+        else:
+            if rd.exists():
+                shutil.rmtree(rd)  # an unfinished start with nothing to keep
+            start_run(cfg, rd, progress=False)
+    return measure_run(rd, options.get("late_fraction", 0.5))

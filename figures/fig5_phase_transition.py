@@ -1,0 +1,301 @@
+"""Fig. 5 of Schulten & Zeller: the flat -> buckled phase transition, measured against theory.
+
+Usage::
+
+    python figures/fig5_phase_transition.py [--seeds 2] [--steps 100000] [--num-cpus 2]
+
+Runs three sweeps on a local Ray cluster (cached in ``runs/fig5_sweeps/<case>``;
+rerunning resumes them) with sigma_h = 2 on a 32x32 torus, started flat:
+
+* ``buckling``    2-D -> 3-D: z uniform on [-s, s]        theory s* = sqrt(3e/2) sigma_h
+* ``orientation`` 5-D model, orientation specificity q    theory q* = sqrt(e) sigma_h
+* ``ocular``      5-D model, binary ocular dominance z    theory z* = sqrt(e/2) sigma_h
+
+and writes to ``figures/output/``:
+
+* ``fig5_phase_transition.png``  order parameter and fluctuation variance against p/p*
+  with the theory's threshold, the fitted amplitude law and the 1/(p*^2 - p^2) law;
+* ``fig5_wavelength.png``        per-mode critical variances from the fluctuations
+  below threshold, with the theory's 1/g(k) and the measured critical wavelength;
+* ``fig5_irreversibility.png``   a sheet taken above threshold and brought back, and
+  one that never crossed;
+* ``fig5_sheet3d.png``           the sheet's grid in (x, y, z) above threshold (the seed's Fig. 5);
+* ``fig5_phase_transition.json`` the measured numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+OUTPUT = ROOT / "figures" / "output"
+SWEEPS = ROOT / "runs" / "fig5_sweeps"
+SIGMA_H = 2.0
+RATIOS = (0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6)
+
+# case -> (preset, swept path, theory p*, order-parameter column, fluctuation column,
+#          input variance zeta(p) of the columnar dimension)
+CASES = {
+    "buckling": ("phase_buckling.toml", "features.z", math.sqrt(1.5 * math.e) * SIGMA_H, "z", lambda p: p * p / 3),
+    "orientation": ("phase_orientation.toml", "features.q", math.sqrt(math.e) * SIGMA_H, "q", lambda p: p * p / 2),
+    "ocular": ("phase_ocular.toml", "features.z", math.sqrt(math.e / 2) * SIGMA_H, "z", lambda p: p * p),
+}
+LABEL = {"buckling": "2-D → 3-D, z uniform on [−s, s]", "orientation": "5-D model: orientation q",
+         "ocular": "5-D model: ocular dominance z (binary)"}
+
+
+def run_case(case: str, seeds: int, steps: int, num_cpus: int) -> list[dict]:
+    from cortexsim.presets import load_preset, with_overrides
+    from cortexsim.sweeps import ParamAxis, run_sweep
+
+    preset, path, p_star, _, _ = CASES[case]
+    cfg = with_overrides(load_preset(ROOT / "scenes" / preset), **{"train.n_steps": steps})
+    axis = ParamAxis(path, tuple(round(r * p_star, 4) for r in RATIOS))
+    res = run_sweep(cfg, [axis], seeds, SWEEPS / case, num_cpus=num_cpus, progress=True)
+    for r in res.failed:
+        print(f"  failed: {r['key']}: {r['error']}")
+    return [dict(r, sweep_dir=str(SWEEPS / case)) for r in res.rows if r["status"] == "complete"]
+
+
+def fit_amplitude(p: np.ndarray, rms: np.ndarray, p_star_th: float) -> tuple[float, float]:
+    """rms^2 = a (p^2 - p*^2) on the points just above threshold, 1.05 <= p / p*_theory <= 1.3
+    (closer in, finite-eps fluctuations round the transition; farther out the bounded
+    columnar component saturates and the square-root law no longer holds)."""
+    sel = (p >= 1.05 * p_star_th - 1e-9) & (p <= 1.3 * p_star_th + 1e-9)
+    a, b = np.polyfit(p[sel] ** 2, rms[sel] ** 2, 1)
+    return math.sqrt(-b / a), a
+
+
+def fit_fluctuations(p: np.ndarray, power: np.ndarray, p_star_th: float) -> tuple[float, float]:
+    """Critical-mode power P = C p^2 / (p*^2 - p^2) below threshold (p <= 0.95 p*_theory).
+
+    The noise driving the mode is proportional to the input variance (so to p^2) and
+    its restoring rate to 1 - p^2/p*^2 (docs/phase_transition.md): p^2 / P is linear in p^2.
+    """
+    sel = p <= 0.95 * p_star_th + 1e-9
+    slope, icpt = np.polyfit(p[sel] ** 2, p[sel] ** 2 / power[sel], 1)
+    return math.sqrt(-icpt / slope), -1 / slope
+
+
+def static_rms(rows: list[dict], name: str) -> np.ndarray:
+    """rms of the time-averaged columnar field of each run (recomputed from its snapshots)."""
+    from cortexsim.analysis import order_parameters as op
+    from cortexsim.sweeps.measure import COLUMNAR, late_snapshots
+
+    out = []
+    for r in rows:
+        snaps = late_snapshots(Path(r["sweep_dir"]) / r["run_dir"])
+        out.append(op.columnar_rms(np.mean([op.columnar_field(w, COLUMNAR[name]) for w in snaps], axis=0)))
+    return np.array(out)
+
+
+def onset_wavelength(rows: list[dict], case: str) -> dict:
+    """Critical wavelength from the below-threshold fluctuation spectra (order_parameters.critical_modes)."""
+    from cortexsim.analysis import order_parameters as op
+    from cortexsim.sweeps.measure import COLUMNAR, late_snapshots
+
+    _, path, p_star, name, zeta = CASES[case]
+    below = [r for r in rows if r[path] <= 0.95 * p_star]
+    zetas, spectra, k = [], [], None
+    for r in below:
+        snaps = late_snapshots(Path(r["sweep_dir"]) / r["run_dir"])
+        k, P = op.shell_spectrum([op.columnar_field(w, COLUMNAR[name]) for w in snaps])
+        zetas.append(zeta(r[path]))
+        spectra.append(P)
+    # average the seeds of each parameter value first
+    uz = sorted(set(zetas))
+    Pm = [np.mean([s for z, s in zip(zetas, spectra) if z == u], axis=0) for u in uz]
+    band = (k > 0.4 * math.sqrt(2) / SIGMA_H) & (k < 2.0 * math.sqrt(2) / SIGMA_H)
+    zk = op.critical_modes(uz, [P[band] for P in Pm])
+    k_star, zeta_star = op.critical_wavenumber(k[band], zk)
+    return {"k": k[band].tolist(), "zeta_k": zk.tolist(), "k_star": k_star, "zeta_star": zeta_star,
+            "wavelength": 2 * math.pi / k_star}
+
+
+def plot_transition(results: dict, rows_by_case: dict) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 3, figsize=(14, 8), constrained_layout=True)
+    for j, (case, res) in enumerate(results.items()):
+        _, path, p_star, name, _ = CASES[case]
+        rows = rows_by_case[case]
+        p = np.array([r[path] for r in rows]) / p_star
+        rms = np.array([r[f"{name}_rms"] for r in rows])
+        static = np.array(res["static_rms"])
+        var = np.array([r[f"{name}_mode_power"] for r in rows])
+        ax = axes[0, j]
+        ax.plot(p, rms, "o", ms=3, color="0.6", label="rms (late-phase mean, with fluctuations)")
+        ax.plot(p, static, "o", ms=4, label="static order parameter (rms of time mean)")
+        pm = res["p_star_amplitude"] / p_star
+        xs = np.linspace(pm, 1.3, 100)
+        ax.plot(xs, np.sqrt(res["amplitude_slope"] * p_star ** 2 * (xs ** 2 - pm ** 2)), "-",
+                label=f"fit A² ∝ p² − p*² (1.05–1.3): p*/p*ₜₕ = {pm:.3f}")
+        ax.axvline(1.0, color="k", ls="--", lw=1, label="theory p*")
+        ax.set_title(LABEL[case])
+        ax.set_xlabel("p / p*(theory)")
+        ax.set_ylabel(f"rms of {name} (lattice units)")
+        ax.legend(fontsize=8)
+        ax = axes[1, j]
+        fv = np.array([r[f"{name}_fluct_var"] for r in rows])
+        ax.semilogy(p, fv, "^", ms=3, color="0.6", label="Var_t of the field (all modes)")
+        ax.semilogy(p, var, "s", ms=4, color="C2", label="power of the critical modes |k| ≈ √2/σ_h")
+        pf = res["p_star_fluctuations"] / p_star
+        xs = np.linspace(p.min(), min(0.99, pf - 0.01), 100)
+        ax.semilogy(xs, res["fluct_C"] * xs ** 2 / (pf ** 2 - xs ** 2), "-", color="C3",
+                    label=f"fit C p²/(p*² − p²): p*/p*ₜₕ = {pf:.3f}")
+        ax.axvline(1.0, color="k", ls="--", lw=1)
+        ax.set_xlabel("p / p*(theory)")
+        ax.set_ylabel("fluctuation power")
+        ax.legend(fontsize=8)
+    fig.suptitle(f"Flat → buckled transition, σ_h = {SIGMA_H:g}, 32×32 torus (dashed: linear-stability threshold)")
+    fig.savefig(OUTPUT / "fig5_phase_transition.png", dpi=110)
+    plt.close(fig)
+
+
+def plot_wavelength(results: dict) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+    lam_th = math.sqrt(2) * math.pi * SIGMA_H
+    for i, (case, res) in enumerate(results.items()):
+        w = res["onset"]
+        k = np.array(w["k"])
+        zk = np.array(w["zeta_k"])
+        zeta_th = math.e / 2 * SIGMA_H ** 2
+        ax.plot(2 * np.pi / k, zk / zeta_th, "o", ms=4, color=f"C{i}",
+                label=f"{case}: λ* = {w['wavelength']:.2f}")
+    kk = np.linspace(0.25, 1.5, 200)
+    x = kk ** 2 * SIGMA_H ** 2 / 2
+    ax.plot(2 * np.pi / kk, 1 / (x * np.exp(1 - x)), "k-", lw=1, label="theory ζ*/g(k)")
+    ax.axvline(lam_th, color="k", ls="--", lw=1, label=f"theory λ* = √2 π σ_h = {lam_th:.2f}")
+    ax.set_ylim(0.8, 3)
+    ax.set_xlabel("mode wavelength (lattice units)")
+    ax.set_ylabel("critical input variance ζ_k / ζ*(theory)")
+    ax.set_title("Which mode goes unstable first (from fluctuations below threshold)")
+    ax.legend(fontsize=8)
+    fig.savefig(OUTPUT / "fig5_wavelength.png", dpi=110)
+    plt.close(fig)
+
+
+def hysteresis_runs() -> dict:
+    from cortexsim.sweeps.protocols import hysteresis, theory_s_star
+
+    s_star = theory_s_star(SIGMA_H)
+    crossed = hysteresis([2.5 * s_star, 0.8 * s_star], 60_000, sigma_h=SIGMA_H, epsilon=0.02, seed=3)
+    never = hysteresis([0.8 * s_star, 0.8 * s_star], 60_000, sigma_h=SIGMA_H, epsilon=0.02, seed=3)
+    return {"s_star": s_star, "crossed": crossed, "never": never}
+
+
+def plot_irreversibility(h: dict) -> dict:
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, constrained_layout=True)
+    for key, style in (("crossed", "C3"), ("never", "C0")):
+        r = h[key]
+        lab = "s = 2.5 s* then 0.8 s*" if key == "crossed" else "s = 0.8 s* throughout"
+        a1.plot(r.steps, r.rms, color=style, label=lab)
+        a2.plot(r.steps, r.folds, color=style, label=lab)
+    half = h["crossed"].steps[len(h["crossed"].steps) // 2 - 1]
+    for a in (a1, a2):
+        a.axvline(half, color="k", ls=":", lw=1)
+    a1.set_ylabel("rms of z")
+    a2.set_ylabel("folds (det J sign changes)")
+    a2.set_xlabel("training step")
+    a1.legend()
+    a1.set_title("Hysteresis test: lowering s below s* after buckling (dotted: s lowered)")
+    fig.savefig(OUTPUT / "fig5_irreversibility.png", dpi=110)
+    plt.close(fig)
+    c, n = h["crossed"], h["never"]
+    k = len(c.steps) // 2
+    return {"crossed_rms_high": float(np.mean(c.rms[k - 5:k])), "crossed_folds_high_max": int(c.folds[:k].max()),
+            "crossed_rms_end": float(np.mean(c.rms[-5:])), "crossed_folds_end": int(c.folds[-1]),
+            "never_rms_end": float(np.mean(n.rms[-5:])), "never_folds_end": int(n.folds[-1])}
+
+
+def plot_sheet3d(weights: np.ndarray, s: float, s_star: float) -> None:
+    """The sheet's grid lines in (x, y, z); an edge that wraps round the periodic
+    retina (|dx| or |dy| > L/2) is left out rather than drawn across the box."""
+    import matplotlib.pyplot as plt
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    from cortexsim.analysis import order_parameters as op
+
+    L = weights.shape[0]
+    pts = np.stack([weights[..., 0] % L, weights[..., 1] % L, weights[..., 4]], axis=-1)
+    segs = []
+    for a, b in ((pts[:, :-1], pts[:, 1:]), (pts[:-1, :], pts[1:, :])):
+        a, b = a.reshape(-1, 3), b.reshape(-1, 3)
+        ok = (np.abs(a[:, 0] - b[:, 0]) < L / 2) & (np.abs(a[:, 1] - b[:, 1]) < L / 2)
+        segs.extend(np.stack([a[ok], b[ok]], axis=1))
+    fig = plt.figure(figsize=(8, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    ax.add_collection3d(Line3DCollection(segs, colors="k", linewidths=0.4))
+    f = op.folds(weights, periods=(float(L), float(L)))
+    rr, cc = np.nonzero(f.det * np.sign(np.median(f.det)) < 0)
+    ax.scatter(pts[rr, cc, 0], pts[rr, cc, 1], pts[rr, cc, 2], color="C3", s=8,
+               label=f"plaquettes with reversed orientation ({f.count} folds)")
+    zmax = float(np.abs(pts[..., 2]).max())
+    ax.set_xlim(0, L)
+    ax.set_ylim(0, L)
+    ax.set_zlim(-zmax, zmax)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z (third feature)")
+    ax.set_box_aspect((1, 1, 0.5))
+    ax.set_title(f"Sheet grid in feature space above threshold: s = {s / s_star:.1f} s*, σ_h = {SIGMA_H:g}")
+    ax.legend(loc="upper left", fontsize=8)
+    fig.savefig(OUTPUT / "fig5_sheet3d.png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--steps", type=int, default=100_000)
+    ap.add_argument("--num-cpus", type=int, default=2)
+    args = ap.parse_args(argv)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    OUTPUT.mkdir(parents=True, exist_ok=True)
+    results, rows_by_case = {}, {}
+    for case in CASES:
+        print(f"sweep {case} ...")
+        rows = run_case(case, args.seeds, args.steps, args.num_cpus)
+        _, path, p_star, name, _ = CASES[case]
+        p = np.array([r[path] for r in rows])
+        static = static_rms(rows, name)
+        ps_amp, slope = fit_amplitude(p, static, p_star)
+        ps_fl, C = fit_fluctuations(p / p_star, np.array([r[f"{name}_mode_power"] for r in rows]), 1.0)
+        ps_fl *= p_star
+        onset = onset_wavelength(rows, case)
+        results[case] = {"p_star_theory": p_star, "p_star_amplitude": ps_amp, "amplitude_slope": slope,
+                         "static_rms": static.tolist(), "p_over_p_star": (p / p_star).tolist(),
+                         "p_star_fluctuations": ps_fl, "fluct_C": C, "onset": onset,
+                         "wavelength_theory": math.sqrt(2) * math.pi * SIGMA_H,
+                         "rel_error_p_star": ps_amp / p_star - 1,
+                         "rel_error_wavelength": onset["wavelength"] / (math.sqrt(2) * math.pi * SIGMA_H) - 1}
+        rows_by_case[case] = rows
+        print(f"  {case}: p* theory {p_star:.3f}, from amplitude {ps_amp:.3f} ({ps_amp / p_star - 1:+.1%}), "
+              f"from fluctuations {ps_fl:.3f}; onset wavelength {onset['wavelength']:.2f} "
+              f"(theory {math.sqrt(2) * math.pi * SIGMA_H:.2f})")
+    plot_transition(results, rows_by_case)
+    plot_wavelength(results)
+    h = hysteresis_runs()
+    irrev = plot_irreversibility(h)
+    print(f"  irreversibility: {irrev}")
+    plot_sheet3d(h["crossed"].segment_weights[0], 2.5 * h["s_star"], h["s_star"])
+    summary = {"sigma_h": SIGMA_H, "sheet": [32, 32], "steps": args.steps, "seeds": args.seeds,
+               "cases": {k: {kk: vv for kk, vv in v.items()} for k, v in results.items()},
+               "irreversibility": irrev}
+    (OUTPUT / "fig5_phase_transition.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
