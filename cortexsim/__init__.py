@@ -11,6 +11,8 @@ __version__ = "0.1.0"
 _LAZY = {
     "SOM": ("cortexsim.models.som", "SOM"),
     "ElasticNet": ("cortexsim.models.elastic_net", "ElasticNet"),
+    "NeuralGas": ("cortexsim.models.neural_gas", "NeuralGas"),
+    "TopologyRepresentingNetwork": ("cortexsim.models.trn", "TopologyRepresentingNetwork"),
     "CorticalFeatures": ("cortexsim.features.cortical", "CorticalFeatures"),
 }
 

@@ -26,6 +26,7 @@ from .bmu import find_bmus
 from .som import SomKernel, make_som_kernel
 from .elastic_net import ElasticNetKernel, make_elastic_net_kernel
 from .modes import resolve_mode
+from .neural_gas import NeuralGasKernel, batch_neural_gas_epoch, make_neural_gas_kernel, ranks_needed
 
 __all__ = [
     "find_bmus",
@@ -34,4 +35,8 @@ __all__ = [
     "ElasticNetKernel",
     "make_elastic_net_kernel",
     "resolve_mode",
+    "NeuralGasKernel",
+    "make_neural_gas_kernel",
+    "ranks_needed",
+    "batch_neural_gas_epoch",
 ]
