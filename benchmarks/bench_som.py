@@ -13,7 +13,8 @@ reports (minus an idle baseline process that imported the same libraries) is
 that implementation's alone; "B/unit" is that difference per map unit.
 MiniSom and somoclu are slow on the large sheet: they run fewer steps there
 (the column "steps"), and their rate is steps per second over the steps run.
-somoclu is a batch SOM: it processes the same number of samples in epochs.
+somoclu is a batch SOM: it processes the same number of samples (10 epochs
+over a tenth of them); its rate is sample presentations per second.
 
 Peers: ``pip install minisom`` and ``pip install --no-build-isolation somoclu``
 (somoclu builds from source and needs numpy and wheel present at build time;
@@ -92,8 +93,12 @@ def worker(impl: str, h: int, w: int, steps: int) -> dict:
         import somoclu
 
         m = somoclu.Somoclu(w, h, compactsupport=False, initialization="random")
+        # batch SOM: the same number of sample presentations, as 10 epochs over
+        # a tenth of the samples (somoclu anneals radius and scale over epochs;
+        # with a single epoch its schedule divides by zero and yields NaN)
+        epochs = 10
         t = time.perf_counter()
-        m.train(x, epochs=1, radius0=s_i, radiusN=s_f, scale0=e_i, scaleN=e_f)
+        m.train(x[: steps // epochs], epochs=epochs, radius0=s_i, radiusN=s_f, scale0=e_i, scaleN=e_f)
         dt = time.perf_counter() - t
         cb = m.codebook.reshape(-1, 5)
         xe = _data(2000, 1)
