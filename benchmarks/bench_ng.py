@@ -56,7 +56,7 @@ def distortion(w: np.ndarray, x: np.ndarray) -> float:
 def stream_of(model: NeuralGas, data: np.ndarray, n_steps: int) -> np.ndarray:
     """The stimuli the model's block-seeded stream presents (so numpy sees the same)."""
     from cortexsim.features.base import ArraySource
-    from cortexsim.models.sheet import BLOCK_STEPS
+    from cortexsim.models.online import BLOCK_STEPS
 
     src = ArraySource(data)
     blocks = [model._block_stimuli(src, b) for b in range((n_steps + BLOCK_STEPS - 1) // BLOCK_STEPS)]

@@ -24,7 +24,6 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 OUTPUT = ROOT / "figures" / "output"

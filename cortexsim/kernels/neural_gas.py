@@ -277,7 +277,7 @@ def make_neural_gas_kernel(n_units: int, dim: int, periods: tuple, mode: str, k_
 # ----------------------------------------------------------------- batch NG
 @lru_cache(maxsize=32)
 def _batch_kernel(n_units: int, dim: int, k_max: int):
-    N, D, KM = n_units, dim, k_max
+    N, D = n_units, dim
 
     @ti.kernel
     def accumulate(w: ti.types.ndarray(dtype=ti.f32, ndim=2),

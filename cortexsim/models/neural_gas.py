@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Callable, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -10,17 +10,15 @@ from ..backend import ensure_init
 from ..errors import ConfigError
 from ..features.base import ArraySource, StimulusSource, as_source, check_finite
 from ..kernels.bmu import find_bmus
-from ..kernels.geometry import normalise_periods
 from ..kernels.modes import resolve_mode
 from ..kernels.neural_gas import (batch_neural_gas_epoch, make_neural_gas_kernel, max_ranks,
                                   ranks_needed)
 from ..schedules import ExponentialSchedule
-from .sheet import BLOCK_STEPS  # the same block-seeded stimulus stream as the sheet models
+from .online import OnlineModel, ProgressCallback  # seeding, block-seeded stream, partial_fit
 
 INITS = ("uniform", "samples")
 ALGORITHMS = ("online", "batch")
 
-ProgressCallback = Callable[[int, int], None]
 
 
 def _positive_int(value: Any, name: str, minimum: int = 1) -> int:
@@ -29,7 +27,7 @@ def _positive_int(value: Any, name: str, minimum: int = 1) -> int:
     return int(value)
 
 
-class NeuralGas:
+class NeuralGas(OnlineModel):
     """N prototypes w_i distributed over data of any dimension by neural gas.
 
     Each online step ranks the units by their distance to the stimulus v
@@ -99,26 +97,11 @@ class NeuralGas:
         self.seed_: int | None = None
 
     # ------------------------------------------------------------------ setup
-    def _resolve_seed(self) -> int:
-        if self.random_state is None:
-            return int(np.random.SeedSequence().entropy % (2 ** 63))
-        if isinstance(self.random_state, (int, np.integer)) and self.random_state >= 0:
-            return int(self.random_state)
-        raise ConfigError("random_state", f"must be None or an integer >= 0, got {self.random_state!r}")
-
     def _setup(self, source: StimulusSource) -> None:
         import taichi as ti
 
         ensure_init(self.arch)
-        d = source.dim
-        if self.dim is not None and self.dim != d:
-            raise ConfigError("dim", f"is {self.dim} but the stimuli have {d} dimensions")
-        periods = self.periods if self.periods is not None else getattr(source, "periods", None)
-        try:
-            self._periods = normalise_periods(periods, d)
-        except ValueError as exc:
-            raise ConfigError("periods", str(exc)) from None
-        self.n_features_in_ = d
+        d = self._resolve_input(source)
         self._mode = resolve_mode(self.kernel_mode, self.n_units)
         lam_max = max(self.lam_schedule.initial, self.lam_schedule.final)
         self._k_max = max_ranks(lam_max, self.tol, self.n_units)
@@ -136,16 +119,6 @@ class NeuralGas:
             return check_finite(np.asarray(source.sample(self.n_units, rng), np.float32), "stimuli")
         lo, hi = (np.asarray(b, np.float64) for b in source.bounds())
         return rng.uniform(lo, hi, size=(self.n_units, lo.shape[0])).astype(np.float32)
-
-    def _block_stimuli(self, source: StimulusSource, block: int) -> np.ndarray:
-        rng = np.random.default_rng([self.seed_, 0, block])
-        return check_finite(np.asarray(source.sample(BLOCK_STEPS, rng), np.float32), "stimuli")
-
-    def _start(self, source: StimulusSource) -> None:
-        self.seed_ = self._resolve_seed()
-        self.t_ = 0
-        self._setup(source)
-        self._w.from_numpy(self._initial_weights(source))
 
     # --------------------------------------------------------------- training
     def fit(self, X, y=None, progress: ProgressCallback | None = None):
@@ -176,39 +149,6 @@ class NeuralGas:
                 progress(e + 1, self.n_epochs)
         self._w.from_numpy(w)
         self.t_ = self.n_epochs
-
-    def train_steps(self, source: StimulusSource, n: int, progress: ProgressCallback | None = None,
-                    should_stop: Callable[[], bool] | None = None) -> int:
-        """Run up to ``n`` more online steps from the block-seeded stream of
-        ``source`` (resumable).  Returns the steps done; stops between chunks
-        when ``should_stop()`` is true."""
-        self._check_fitted()
-        target = self.t_ + n
-        while self.t_ < target:
-            if should_stop is not None and should_stop():
-                break
-            t_end = min(target, self.t_ + self.chunk_size)
-            first, last = self.t_ // BLOCK_STEPS, (t_end - 1) // BLOCK_STEPS
-            x = np.concatenate([self._block_stimuli(source, b) for b in range(first, last + 1)])
-            off = first * BLOCK_STEPS
-            self._present(x[self.t_ - off:t_end - off], self.t_)
-            self.t_ = t_end
-            if progress is not None:
-                progress(self.t_, target)
-        return self.t_
-
-    def partial_fit(self, X, y=None):
-        """Present the rows of ``X`` in order, one online step each, continuing
-        the schedules from the current step.  Initialises on first call."""
-        x = check_finite(np.atleast_2d(np.asarray(X, dtype=np.float32)))
-        if self._w is None:
-            self._start(ArraySource(x, self.periods))
-        self._check_dim(x)
-        for t in range(0, x.shape[0], self.chunk_size):
-            part = x[t:t + self.chunk_size]
-            self._present(part, self.t_)
-            self.t_ += part.shape[0]
-        return self
 
     def _step_arrays(self, t0: int, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The kernel's per-step arrays pf = (1/lambda, eps, T) and pi = (K, -, -)."""
@@ -241,10 +181,6 @@ class NeuralGas:
         self.last_second_winners_ = out[:, 2]
 
     # ---------------------------------------------------------------- queries
-    def _check_fitted(self) -> None:
-        if self._w is None:
-            raise RuntimeError(f"this {type(self).__name__} is not fitted yet; call fit() first")
-
     def _check_dim(self, x: np.ndarray) -> None:
         if x.ndim != 2 or x.shape[1] != self.n_features_in_:
             raise ConfigError("X", f"must have shape (n, {self.n_features_in_}), got {x.shape}")

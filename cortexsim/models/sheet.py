@@ -1,30 +1,23 @@
-"""What the SOM and the elastic net share: a 2-D sheet of prototypes trained online.
-
-Stimuli are drawn in fixed blocks of ``BLOCK_STEPS`` steps, block k from its
-own generator seeded by (random_state, k).  So the stimulus of step t does not
-depend on how the run was chunked, checkpointed or resumed: an interrupted and
-resumed run sees exactly the stimuli of an uninterrupted one.
-"""
+"""What the SOM and the elastic net share: a 2-D sheet of prototypes trained
+online (seeding and the resumable stimulus stream come from
+:mod:`cortexsim.models.online`)."""
 
 from __future__ import annotations
 
-import math
-from typing import Any, Callable, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
-from ..backend import current_arch, ensure_init
+from ..backend import ensure_init
 from ..errors import ConfigError
 from ..features.base import ArraySource, StimulusSource, as_source, check_finite
 from ..kernels.bmu import find_bmus
-from ..kernels.geometry import normalise_periods
 from ..kernels.modes import resolve_mode
+from .online import OnlineModel, ProgressCallback
 
-BLOCK_STEPS = 4096
 TOPOLOGIES = ("torus", "plane")
 INITS = ("random", "retinotopic")
 
-ProgressCallback = Callable[[int, int], None]
 
 
 def _check_shape(shape: Any) -> tuple[int, int]:
@@ -37,7 +30,7 @@ def _check_shape(shape: Any) -> tuple[int, int]:
     return h, w
 
 
-class SheetModel:
+class SheetModel(OnlineModel):
     """Base class; see :class:`cortexsim.SOM` and :class:`cortexsim.ElasticNet`."""
 
     _kind = "sheet"
@@ -79,31 +72,11 @@ class SheetModel:
     def torus(self) -> bool:
         return self.topology == "torus"
 
-    def _resolve_seed(self) -> int:
-        if self.random_state is None:
-            return int(np.random.SeedSequence().entropy % (2 ** 63))
-        if isinstance(self.random_state, (int, np.integer)) and self.random_state >= 0:
-            return int(self.random_state)
-        raise ConfigError("random_state", f"must be None or an integer >= 0, got {self.random_state!r}")
-
-    def _block_stimuli(self, source: StimulusSource, block: int) -> np.ndarray:
-        rng = np.random.default_rng([self.seed_, 0, block])
-        x = np.asarray(source.sample(BLOCK_STEPS, rng), dtype=np.float32)
-        return check_finite(x, "stimuli")
-
     def _setup(self, source: StimulusSource) -> None:
         import taichi as ti
 
         ensure_init(self.arch)
-        d = source.dim
-        if self.dim is not None and self.dim != d:
-            raise ConfigError("dim", f"is {self.dim} but the stimuli have {d} dimensions")
-        periods = self.periods if self.periods is not None else getattr(source, "periods", None)
-        try:
-            self._periods = normalise_periods(periods, d)
-        except ValueError as exc:
-            raise ConfigError("periods", str(exc)) from None
-        self.n_features_in_ = d
+        d = self._resolve_input(source)
         self._mode = resolve_mode(self.kernel_mode, self.n_units)
         self._w = ti.ndarray(ti.f32, shape=(self.n_units, d))
         self._build_kernel()
@@ -132,49 +105,8 @@ class SheetModel:
         or an (n_samples, D) array whose rows are drawn at random, one per step.
         """
         source = as_source(X, self.periods)
-        self.seed_ = self._resolve_seed()
-        self.t_ = 0
-        self._setup(source)
-        self._w.from_numpy(self._initial_weights(source))
+        self._start(source)
         self.train_steps(source, self.n_steps, progress=progress)
-        return self
-
-    def train_steps(self, source: StimulusSource, n: int, progress: ProgressCallback | None = None,
-                    should_stop: Callable[[], bool] | None = None) -> int:
-        """Run up to ``n`` more online steps with stimuli from ``source`` (the
-        block-seeded stream, so resumable).  Returns the steps done; stops
-        early between chunks when ``should_stop()`` is true."""
-        if self._w is None:
-            raise RuntimeError("call fit() (or load a state) before train_steps()")
-        target = self.t_ + n
-        while self.t_ < target:
-            if should_stop is not None and should_stop():
-                break
-            t_end = min(target, self.t_ + self.chunk_size)
-            first_block = self.t_ // BLOCK_STEPS
-            last_block = (t_end - 1) // BLOCK_STEPS
-            x = np.concatenate([self._block_stimuli(source, b) for b in range(first_block, last_block + 1)])
-            off = first_block * BLOCK_STEPS
-            self._present(x[self.t_ - off:t_end - off], self.t_)
-            self.t_ = t_end
-            if progress is not None:
-                progress(self.t_, target)
-        return self.t_
-
-    def partial_fit(self, X, y=None):
-        """Present the rows of ``X`` in order, one online step each, continuing
-        the schedules from the current step.  Initialises on first call."""
-        x = check_finite(np.atleast_2d(np.asarray(X, dtype=np.float32)))
-        if self._w is None:
-            source = ArraySource(x, self.periods)
-            self.seed_ = self._resolve_seed()
-            self._setup(source)
-            self._w.from_numpy(self._initial_weights(source))
-        self._check_dim(x)
-        for t in range(0, x.shape[0], self.chunk_size):
-            part = x[t:t + self.chunk_size]
-            self._present(part, self.t_)
-            self.t_ += part.shape[0]
         return self
 
     def _present(self, x: np.ndarray, t0: int) -> None:
@@ -185,10 +117,6 @@ class SheetModel:
         raise NotImplementedError
 
     # ---------------------------------------------------------------- queries
-    def _check_fitted(self) -> None:
-        if self._w is None:
-            raise RuntimeError(f"this {type(self).__name__} is not fitted yet; call fit() first")
-
     def _check_dim(self, x: np.ndarray) -> None:
         if x.ndim != 2 or x.shape[1] != self.n_features_in_:
             raise ConfigError("X", f"must have shape (n, {self.n_features_in_}), got {x.shape}")
