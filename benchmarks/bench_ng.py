@@ -133,8 +133,9 @@ def main() -> None:
     t2 = clustered(20_000, 2, 15, seed=3, width=1.0, spread=20.0)[::-1].copy()
     qe = {}
     for seed in range(5):
-        ng = NeuralGas(60, n_steps=20_000, random_state=seed, init="samples").fit(x2)
-        qe.setdefault("neural gas (20k steps)", []).append(distortion(ng.cluster_centers_, t2))
+        for steps in (20_000, 200_000):
+            ng = NeuralGas(60, n_steps=steps, random_state=seed, init="samples").fit(x2)
+            qe.setdefault(f"neural gas ({steps // 1000}k steps)", []).append(distortion(ng.cluster_centers_, t2))
         km = KMeans(60, init="random", n_init=1, random_state=seed).fit(x2)
         qe.setdefault("k-means, random init", []).append(distortion(km.cluster_centers_.astype(np.float32), t2))
         km = KMeans(60, init="k-means++", n_init=1, random_state=seed).fit(x2)
