@@ -3,6 +3,7 @@
 Usage::
 
     python figures/fig5_phase_transition.py [--seeds 2] [--steps 100000] [--num-cpus 2]
+    python figures/fig5_phase_transition.py --growth-only   # just the linear-stability runs
 
 Runs three sweeps on a local Ray cluster (cached in ``runs/fig5_sweeps/<case>``;
 rerunning resumes them) with sigma_h = 2 on a 32x32 torus, started flat:
@@ -17,10 +18,13 @@ and writes to ``figures/output/``:
   with the theory's threshold, the fitted amplitude law and the 1/(p*^2 - p^2) law;
 * ``fig5_wavelength.png``        per-mode critical variances from the fluctuations
   below threshold, with the theory's 1/g(k) and the measured critical wavelength;
-* ``fig5_irreversibility.png``   a sheet taken above threshold and brought back, and
-  one that never crossed;
+* ``fig5_growth_rate.png``       the flat state's linear stability measured directly: the
+  growth/decay rate of a seeded critical mode against p^2, for all three cases, with
+  the theory's rate; its zero is the instability point p* (``linear_stability`` in the JSON);
 * ``fig5_sheet3d.png``           the sheet's grid in (x, y, z) above threshold (the seed's Fig. 5);
 * ``fig5_phase_transition.json`` the measured numbers.
+
+Irreversibility (hysteresis) is in ``figures/fig5_irreversibility.py``.
 """
 
 from __future__ import annotations
@@ -182,6 +186,60 @@ def plot_wavelength(results: dict) -> None:
     plt.close(fig)
 
 
+GROWTH_RATIOS = (0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2)
+GROWTH_CASE = {"buckling": "uniform", "orientation": "orientation", "ocular": "binary"}
+
+
+def linear_stability(seeds: int = 4) -> dict:
+    """Per case, the rate of the seeded mode n = (2, 3) (|k| = 0.708 = k* to 0.1 %) at
+    p / p*_theory in GROWTH_RATIOS (eps = 0.01, A0 = 0.2, protocols.growth_rate), and the
+    straight-line fit rate = a p^2 + b: p* = sqrt(-b / a) where the flat sheet loses
+    stability.  Unlike the amplitude fit, this does not assume a supercritical
+    (square-root) branch, so it also holds for a first-order transition."""
+    from cortexsim.sweeps.protocols import growth_rate
+
+    out = {}
+    for case, mode in GROWTH_CASE.items():
+        p_star = CASES[case][2]
+        rows = [(r, sd, *(lambda g: (g.rate, g.rate_theory))(growth_rate(r * p_star, mode, amplitude=0.2,
+                                                                          window=(0.3, 2.0), seed=sd)))
+                for r in GROWTH_RATIOS for sd in range(seeds)]
+        R = np.array(rows)
+        a, b = np.polyfit((R[:, 0] * p_star) ** 2, R[:, 2], 1)
+        a_th = float(np.polyfit((R[:, 0] * p_star) ** 2, R[:, 3], 1)[0])
+        ps = math.sqrt(-b / a)
+        out[case] = {"p_star_theory": p_star, "p_star_growth": ps, "rel_error": ps / p_star - 1,
+                     "slope": float(a), "slope_theory": a_th, "ratio": R[:, 0].tolist(),
+                     "rate": R[:, 2].tolist(), "rate_theory": R[:, 3].tolist()}
+        print(f"  {case}: p* from growth rates {ps:.3f} ({ps / p_star - 1:+.1%}), slope/theory {a / a_th:.2f}")
+    return out
+
+
+def plot_growth_rate(ls: dict) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.8), constrained_layout=True)
+    for i, (case, r) in enumerate(ls.items()):
+        x = np.array(r["ratio"]) ** 2
+        ax.plot(x, np.array(r["rate"]) * 1e4, "o", ms=3, color=f"C{i}",
+                label=f"{case}: p*/p*ₜₕ = {r['p_star_growth'] / r['p_star_theory']:.3f}")
+        xs = np.linspace(x.min(), x.max(), 50)
+        ax.plot(xs, (r["slope"] * xs * r["p_star_theory"] ** 2 - r["slope"] * r["p_star_growth"] ** 2) * 1e4,
+                "-", color=f"C{i}", lw=1)
+    rt = np.array(ls["ocular"]["rate_theory"])
+    x = np.array(ls["ocular"]["ratio"]) ** 2
+    ax.plot(x, rt * 1e4, "k--", lw=1, label="theory (ε 2πσ_h²/N)(ζ g(k)/ζ* − 1)")
+    ax.axhline(0, color="0.5", lw=0.5)
+    ax.axvline(1, color="k", ls=":", lw=1)
+    ax.set_xlabel("(p / p*(theory))²")
+    ax.set_ylabel("growth rate of the seeded mode k ≈ k* (10⁻⁴ per step)")
+    ax.set_title("Flat state's linear stability, measured: a seeded mode grows or decays\n"
+                 "(σ_h = 2, 32×32 torus, ε = 0.01, 4 seeds per point; lines: fits, zero = p*)")
+    ax.legend(fontsize=8)
+    fig.savefig(OUTPUT / "fig5_growth_rate.png", dpi=110)
+    plt.close(fig)
+
+
 def hysteresis_runs() -> dict:
     from cortexsim.sweeps.protocols import hysteresis, theory_s_star
 
@@ -189,32 +247,6 @@ def hysteresis_runs() -> dict:
     crossed = hysteresis([2.5 * s_star, 0.8 * s_star], 60_000, sigma_h=SIGMA_H, epsilon=0.02, seed=3)
     never = hysteresis([0.8 * s_star, 0.8 * s_star], 60_000, sigma_h=SIGMA_H, epsilon=0.02, seed=3)
     return {"s_star": s_star, "crossed": crossed, "never": never}
-
-
-def plot_irreversibility(h: dict) -> dict:
-    import matplotlib.pyplot as plt
-
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, constrained_layout=True)
-    for key, style in (("crossed", "C3"), ("never", "C0")):
-        r = h[key]
-        lab = "s = 2.5 s* then 0.8 s*" if key == "crossed" else "s = 0.8 s* throughout"
-        a1.plot(r.steps, r.rms, color=style, label=lab)
-        a2.plot(r.steps, r.folds, color=style, label=lab)
-    half = h["crossed"].steps[len(h["crossed"].steps) // 2 - 1]
-    for a in (a1, a2):
-        a.axvline(half, color="k", ls=":", lw=1)
-    a1.set_ylabel("rms of z")
-    a2.set_ylabel("folds (det J sign changes)")
-    a2.set_xlabel("training step")
-    a1.legend()
-    a1.set_title("Hysteresis test: lowering s below s* after buckling (dotted: s lowered)")
-    fig.savefig(OUTPUT / "fig5_irreversibility.png", dpi=110)
-    plt.close(fig)
-    c, n = h["crossed"], h["never"]
-    k = len(c.steps) // 2
-    return {"crossed_rms_high": float(np.mean(c.rms[k - 5:k])), "crossed_folds_high_max": int(c.folds[:k].max()),
-            "crossed_rms_end": float(np.mean(c.rms[-5:])), "crossed_folds_end": int(c.folds[-1]),
-            "never_rms_end": float(np.mean(n.rms[-5:])), "never_folds_end": int(n.folds[-1])}
 
 
 def plot_sheet3d(weights: np.ndarray, s: float, s_star: float) -> None:
@@ -258,11 +290,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--steps", type=int, default=100_000)
     ap.add_argument("--num-cpus", type=int, default=2)
+    ap.add_argument("--growth-only", action="store_true",
+                    help="only the linear-stability runs; merged into the existing JSON")
     args = ap.parse_args(argv)
     import matplotlib
 
     matplotlib.use("Agg")
     OUTPUT.mkdir(parents=True, exist_ok=True)
+    if args.growth_only:
+        ls = linear_stability()
+        plot_growth_rate(ls)
+        path = OUTPUT / "fig5_phase_transition.json"
+        summary = json.loads(path.read_text()) if path.exists() else {}
+        summary.update(linear_stability=ls, irreversibility="see fig5_irreversibility.json")
+        path.write_text(json.dumps(summary, indent=2) + "\n")
+        return 0
     results, rows_by_case = {}, {}
     for case in CASES:
         print(f"sweep {case} ...")
@@ -287,12 +329,12 @@ def main(argv: list[str] | None = None) -> int:
     plot_transition(results, rows_by_case)
     plot_wavelength(results)
     h = hysteresis_runs()
-    irrev = plot_irreversibility(h)
-    print(f"  irreversibility: {irrev}")
     plot_sheet3d(h["crossed"].segment_weights[0], 2.5 * h["s_star"], h["s_star"])
+    ls = linear_stability()
+    plot_growth_rate(ls)
     summary = {"sigma_h": SIGMA_H, "sheet": [32, 32], "steps": args.steps, "seeds": args.seeds,
                "cases": {k: {kk: vv for kk, vv in v.items()} for k, v in results.items()},
-               "irreversibility": irrev}
+               "linear_stability": ls, "irreversibility": "see fig5_irreversibility.json"}
     (OUTPUT / "fig5_phase_transition.json").write_text(json.dumps(summary, indent=2) + "\n")
     return 0
 

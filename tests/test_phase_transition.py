@@ -10,7 +10,8 @@ import pytest
 
 from cortexsim.analysis import order_parameters as op
 from cortexsim.analysis.hierarchy import find_submaps
-from cortexsim.sweeps.protocols import theory_s_star, theory_wavelength
+from cortexsim.sweeps.protocols import (Segment, growth_rate, lattice_threshold, segments, theory_s_star,
+                                       theory_wavelength)
 
 SIGMA_H = 2.0
 L = 32
@@ -20,6 +21,52 @@ def test_theory_numbers():
     assert theory_s_star(1.0) == pytest.approx(2.0193, rel=1e-4)          # sqrt(3e/2)
     assert theory_s_star(1.0, "binary") == pytest.approx(1.1658, rel=1e-4)  # sqrt(e/2)
     assert theory_wavelength(1.0) == pytest.approx(4.4429, rel=1e-4)        # sqrt(2) pi
+
+
+def test_lattice_threshold_of_the_32_torus_is_the_continuum_one():
+    """The 32x32 torus allows n = (2, 3), |k| = 2 pi sqrt(13) / 32 = 0.708 = k* (sigma_h = 2), so
+    finite size cannot shift the threshold there; on a 10x10 torus the nearest mode, |k| = 0.63, misses k*, so its
+    threshold lies above the continuum one."""
+    p32, k32 = lattice_threshold(SIGMA_H, 32, "binary")
+    assert p32 == pytest.approx(theory_s_star(SIGMA_H, "binary"), rel=1e-4)
+    assert k32 == pytest.approx(math.sqrt(2) / SIGMA_H, rel=2e-3)
+    p10, _ = lattice_threshold(SIGMA_H, 10, "binary")
+    assert p10 > 1.01 * theory_s_star(SIGMA_H, "binary")
+
+
+@pytest.mark.slow
+def test_growth_rate_of_a_seeded_mode_changes_sign_at_the_binary_threshold():
+    """Binary z: a seeded k* mode decays below z* and grows above it; the straight line
+    rate(p^2) crosses zero within 5 % of z* and its slope is the theory's within 25 %."""
+    zs = theory_s_star(SIGMA_H, "binary")
+    g = [growth_rate(r * zs, "binary", amplitude=0.2, window=(0.3, 2.0), seed=sd)
+         for r in (0.85, 0.9, 1.1, 1.15) for sd in (0, 1)]
+    assert all(x.rate < 0 for x in g if x.p < zs) and all(x.rate > 0 for x in g if x.p > zs)
+    p2 = np.array([x.p for x in g]) ** 2
+    a, b = np.polyfit(p2, [x.rate for x in g], 1)
+    a_th = np.polyfit(p2, [x.rate_theory for x in g], 1)[0]
+    assert math.sqrt(-b / a) == pytest.approx(zs, rel=0.05)
+    assert a == pytest.approx(a_th, rel=0.25)
+
+
+@pytest.mark.slow
+def test_ocular_columns_persist_below_threshold_only_after_crossing():
+    """Hysteresis of the (weakly first-order) ocular-dominance transition: after 1.1 z* the
+    columns survive at 0.97 z* as a stationary static pattern; at 0.97 z* from flat, none forms."""
+    zs = theory_s_star(SIGMA_H, "binary")
+    lo = 0.97 * zs
+    crossed = segments([Segment(1.1 * zs, 200_000, SIGMA_H, 0.01), Segment(lo, 300_000, SIGMA_H, 0.01)],
+                       every=5000, seed=1, z_mode="binary")
+    never = segments([Segment(lo, 500_000, SIGMA_H, 0.01)], every=5000, seed=1, z_mode="binary")
+    late_c = crossed.z[crossed.segment == 1][30:]   # the last 150k steps at 0.97 z*
+    late_n = never.z[-30:]
+    static_c = op.columnar_rms(late_c.mean(axis=0))
+    static_n = op.columnar_rms(late_n.mean(axis=0))
+    assert static_c > 0.2 * zs
+    assert static_n < 0.1 * zs
+    # stationary, not a slow decay: the two halves of the late window agree within 15 %
+    h = len(late_c) // 2
+    assert op.columnar_rms(late_c[h:].mean(axis=0)) == pytest.approx(op.columnar_rms(late_c[:h].mean(axis=0)), rel=0.15)
 
 
 def _run(ratio: float, seed: int, steps: int, every: int = 2000) -> list[np.ndarray]:
