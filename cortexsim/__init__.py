@@ -13,6 +13,7 @@ _LAZY = {
     "ElasticNet": ("cortexsim.models.elastic_net", "ElasticNet"),
     "NeuralGas": ("cortexsim.models.neural_gas", "NeuralGas"),
     "TopologyRepresentingNetwork": ("cortexsim.models.trn", "TopologyRepresentingNetwork"),
+    "GrowingNeuralGas": ("cortexsim.models.gng", "GrowingNeuralGas"),
     "CorticalFeatures": ("cortexsim.features.cortical", "CorticalFeatures"),
 }
 
