@@ -1,4 +1,10 @@
-"""``cortexsim robot demo``: move the arm through random pressures, record the cameras.
+"""``cortexsim robot demo | train | evaluate``: the SoftArm world and its learned controllers.
+
+``demo`` moves the arm through random pressures and records the cameras.
+``train CONTROLLER`` trains a controller (``trn``, ``kohonen``, ``dls`` or a
+``scenes/robot_*.toml`` preset) with checkpoints; ``train --resume DIR``
+continues one.  ``evaluate FILE`` measures a saved controller (or an untrained
+one from a preset) on seeded targets (docs/robot_learning.md).
 
 The lead's CLI calls :func:`register` with the ``add_subparsers()`` object of
 its ``robot`` command.  Standalone: ``python -m robot.cli demo --out demo.png``.
@@ -29,6 +35,131 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     demo.add_argument("--out", default="robot_demo.png", help=".png image strip or .mp4/.avi video")
     demo.add_argument("--fps", type=int, default=10, help="video frame rate (simulated time)")
     demo.set_defaults(func=run_demo)
+
+    train = subparsers.add_parser("train", help="train a visuo-motor controller of the SoftArm")
+    train.add_argument("controller", nargs="?", help="trn, kohonen, dls or a controller preset (.toml)")
+    train.add_argument("--steps", type=int, default=None, help="learning trials (default: the preset's n_steps)")
+    train.add_argument("--seed", type=int, default=0, help="seed of targets, exploration, initial map and drift")
+    train.add_argument("--out", default=None, help="run directory (default: runs/robot_<kind>_s<seed>)")
+    train.add_argument("--resume", metavar="DIR", default=None, help="continue the run in DIR from its checkpoint")
+    train.add_argument("--checkpoint-every", type=int, default=50, help="trials between checkpoints")
+    train.set_defaults(func=run_train)
+
+    ev = subparsers.add_parser("evaluate", help="positioning error of a controller on seeded targets")
+    ev.add_argument("controller_file", help="a controller .npz (from train), or a preset for an untrained one")
+    ev.add_argument("--targets", type=int, default=50, help="number of targets")
+    ev.add_argument("--seed", type=int, default=12345, help="seed of the target set and the arm's drift")
+    ev.add_argument("--average", type=int, default=None, help="TRN: average this many units' responses")
+    ev.add_argument("--json", action="store_true", help="print one JSON object")
+    ev.set_defaults(func=run_evaluate)
+
+
+def _settings_from(name: str):
+    from .controllers.settings import KINDS, load_settings, preset_path
+    return load_settings(preset_path(name) if name in KINDS else name)
+
+
+def run_train(args: argparse.Namespace) -> int:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from .controllers.training import train
+
+    try:
+        if args.checkpoint_every < 1:
+            raise CortexsimError("--checkpoint-every must be >= 1")
+        if args.resume is not None:
+            settings, out = None, Path(args.resume)
+        else:
+            if args.controller is None:
+                raise CortexsimError("train: name a controller (trn, kohonen, dls or a preset) or --resume DIR")
+            settings = _settings_from(args.controller)
+            kind = settings["controller"]["kind"]
+            out = Path(args.out or f"runs/robot_{kind}_s{args.seed}")
+        steps = args.steps
+        if steps is None and settings is not None:
+            steps = 0 if settings["controller"]["kind"] == "dls" else settings["controller"]["n_steps"]
+        columns = (TextColumn("[bold]training"), BarColumn(), MofNCompleteColumn(),
+                   TextColumn("last trial {task.fields[err]}"), TimeRemainingColumn())
+        with Progress(*columns) as progress:
+            task = progress.add_task("train", total=steps or 1, err="-")
+
+            def report(done: int, total: int, err: float) -> None:
+                progress.update(task, completed=done, total=total, err=f"{err:.2f} px")
+
+            try:
+                final = train(settings, steps, args.seed, out, args.checkpoint_every, args.resume is not None,
+                              report)
+            except KeyboardInterrupt:
+                progress.stop()
+                print(f"interrupted: checkpoint written to {out / 'checkpoint.npz'}; "
+                      f"continue with `cortexsim robot train --resume {out}`", file=sys.stderr)
+                return 130
+        print(f"wrote {final}")
+        return 0
+    except CortexsimError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+
+
+def run_evaluate(args: argparse.Namespace) -> int:
+    import json
+
+    from .controllers import build_controller, make_plant, make_targets
+    from .controllers.evaluation import evaluate_controller
+    from .controllers.store import load_controller
+
+    try:
+        if args.targets < 1:
+            raise CortexsimError("--targets must be >= 1")
+        path = Path(args.controller_file)
+        from_preset = path.suffix == ".toml" or args.controller_file in ("trn", "kohonen", "dls")
+        if from_preset:
+            settings, seed, steps = _settings_from(args.controller_file), 0, 0
+        else:
+            _, meta = load_controller_meta(path)
+            settings, seed, steps = meta["settings"], int(meta["seed"]), int(meta["steps"])
+        plant = make_plant(settings, args.seed)
+        generator = make_targets(settings)
+        try:
+            if from_preset:
+                controller = build_controller(settings, seed, plant, generator)
+            else:
+                controller, _ = load_controller(path, plant=plant)
+            targets = generator.sample(args.targets, seed=args.seed)
+            options = {} if args.average is None else {"n_average": args.average}
+            if options and controller.kind != "trn":
+                raise CortexsimError("--average applies to the trn controller only")
+            result = evaluate_controller(controller, plant, targets, **options)
+        finally:
+            plant.close()
+            generator.close()
+        result.update({"controller": str(path), "kind": controller.kind, "training_steps": steps,
+                       "seed": args.seed})
+        if args.json:
+            print(json.dumps(result))
+        else:
+            print(f"{controller.kind} controller ({steps} training steps), {result['n_targets']} targets "
+                  f"(seed {args.seed}), {result['n_unseen']} lost by the cameras")
+            print(f"  error px: mean {result['mean_px']:.2f}  median {result['median_px']:.2f}  "
+                  f"p90 {result['p90_px']:.2f}")
+            print(f"  error mm: mean {result['mean_mm']:.1f}  median {result['median_mm']:.1f}  "
+                  f"p90 {result['p90_mm']:.1f}  ({result['mean_percent_of_workspace']:.1f} % of the "
+                  f"{result['workspace_mm']:.0f} mm workspace)")
+            print(f"  corrective steps: mean {result['mean_corrections']:.2f}")
+        return 0
+    except CortexsimError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+
+
+def load_controller_meta(path: Path):
+    from cortexsim.io import load_npz
+    if not path.is_file():
+        raise CortexsimError(f"controller file not found: {path}")
+    try:
+        return load_npz(path)
+    except (OSError, ValueError) as exc:
+        raise CortexsimError(f"{path} is not a controller file: {exc}") from None
 
 
 def _mark(frame: np.ndarray, u: float, v: float) -> np.ndarray:

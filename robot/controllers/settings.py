@@ -1,0 +1,139 @@
+"""Controller presets (``scenes/robot_*.toml``): the arm, the workspace and the controller.
+
+Sections: ``arm`` (which SoftArm preset, and switches for its hysteresis,
+drift and creep), ``workspace`` (the pressure box that bounds both the
+targets and the commands; the movement protocol), ``controller`` (its kind
+and parameters; one schema per kind).  Validated with
+:func:`cortexsim.config.validate`, so every error names its field.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cortexsim.config import Field, load_toml, positive, validate
+from cortexsim.errors import ConfigError
+
+from ..scene import SCENES_DIR, load_preset
+
+KINDS = ("trn", "kohonen", "dls")
+
+
+def _pair(describe: str = "[initial, final], both > 0") -> Field:
+    return Field(list, item_kind=float, length=2, check=lambda v: min(v) > 0, describe=describe)
+
+
+def _rate() -> Field:
+    return Field(list, item_kind=float, length=2, check=lambda v: 0 < min(v) and max(v) <= 1,
+                 describe="[initial, final] in (0, 1]")
+
+
+_COMMON = {
+    "kind": Field(str, choices=KINDS),
+    "n_corrections": Field(int, default=4, check=lambda n: 0 <= n <= 50, describe="in [0, 50]",
+                           doc="corrective movements after the coarse one (eq. [3]; Kohonen: iterations)"),
+    "tolerance_px": Field(float, default=0.3, check=lambda x: x >= 0, describe=">= 0",
+                          doc="stop correcting once the gripper is this close to the target (px)"),
+}
+
+CONTROLLER_SCHEMAS: dict[str, dict[str, Field]] = {
+    "trn": {
+        **_COMMON,
+        "n_units": Field(int, default=200, check=lambda n: 2 <= n <= 5000, describe="in [2, 5000]"),
+        "n_steps": Field(int, default=600, check=positive, describe="> 0",
+                         doc="learning steps over which all schedules anneal"),
+        "cooperation": Field(str, default="rank", choices=("rank", "graph", "none")),
+        "lam": _pair(), "epsilon": _rate(), "coop_range": _pair(),
+        "theta_epsilon": _rate(), "jacobian_epsilon": _rate(),
+        "explore": Field(list, item_kind=float, length=2, check=lambda v: min(v) > 0,
+                         describe="[initial, final] > 0 (bar)",
+                         doc="std of the exploratory pressure added to the training correction"),
+        "continued_coop_range": Field(float, default=3.0, check=positive, describe="> 0 (ranks)",
+                                      doc="cooperation range of continued learning during use"),
+        "n_average": Field(int, default=1, check=lambda n: n >= 1, describe=">= 1",
+                           doc="units whose motor responses are averaged after training"),
+    },
+    "kohonen": {
+        **_COMMON,
+        "shape": Field(list, item_kind=int, length=2, check=lambda v: min(v) >= 2, describe="[H, W], >= 2"),
+        "n_steps": Field(int, default=3000, check=positive, describe="> 0"),
+        "sigma": _pair(), "epsilon": _rate(),
+        "visual_weight": Field(float, default=1.0, check=positive, describe="> 0",
+                               doc="scale of r against Theta in the sensory vector U = [r, Theta]"),
+    },
+    "dls": {
+        **_COMMON,
+        "damping": Field(float, default=0.02, check=positive, describe="> 0 (m)",
+                         doc="lambda of damped least squares"),
+        "ik_iterations": Field(int, default=100, check=positive, describe="> 0"),
+    },
+}
+
+SCHEMA = {
+    "arm": {
+        "preset": Field(str, default="softarm_3dof.toml", doc="SoftArm preset, relative to this file"),
+        "hysteresis": Field(bool, default=True),
+        "drift": Field(bool, default=True),
+        "creep": Field(bool, default=True),
+    },
+    "workspace": {
+        "pressure_low": Field(list, item_kind=float, length=(1, 5), doc="per driven DoF (bar)"),
+        "pressure_high": Field(list, item_kind=float, length=(1, 5), doc="per driven DoF (bar)"),
+        "command_margin": Field(float, default=1.0, check=lambda x: x >= 0, describe=">= 0 bar",
+                                doc="commands may exceed the target box by this much (hysteresis, drift)"),
+        "settle_time": Field(float, default=2.5, check=positive, describe="> 0 s"),
+        "settle_tolerance": Field(float, default=2e-3, check=positive, describe="> 0 m/s"),
+    },
+}
+
+
+def load_settings(path: str | Path | dict[str, Any]) -> dict[str, Any]:
+    """Read and validate a controller preset; adds ``arm_preset`` (the validated SoftArm preset dict)."""
+    if isinstance(path, dict):
+        raw, base = path, SCENES_DIR
+    else:
+        raw, base = load_toml(path), Path(path).resolve().parent
+    raw = dict(raw)
+    ctrl = dict(raw.pop("controller", {}))
+    kind = ctrl.get("kind")
+    if kind not in KINDS:
+        raise ConfigError("controller.kind", f"must be one of {', '.join(KINDS)}, got {kind!r}")
+    out = validate(raw, SCHEMA)
+    out["controller"] = validate(ctrl, CONTROLLER_SCHEMAS[kind], "controller")
+    arm = load_preset((base / out["arm"]["preset"]).resolve())
+    arm["hysteresis"]["enabled"] = out["arm"]["hysteresis"]
+    arm["drift"]["enabled"] = out["arm"]["drift"]
+    arm["pressure_dynamics"]["creep"] = out["arm"]["creep"]
+    w = out["workspace"]
+    n = len(arm["control"]["driven"])
+    if len(w["pressure_low"]) != n or len(w["pressure_high"]) != n:
+        raise ConfigError("workspace.pressure_low", f"need {n} values (one per driven DoF of the arm)")
+    lo, hi = arm["control"]["pressure_range"]
+    span = hi - lo
+    if any(not -span <= a < b <= span for a, b in zip(w["pressure_low"], w["pressure_high"])):
+        raise ConfigError("workspace.pressure_high", f"each low < high within [-{span:g}, {span:g}] bar")
+    out["arm_preset"] = arm
+    return out
+
+
+def pressure_box(settings: dict[str, Any]) -> np.ndarray:
+    """The targets' pressure box, (n, 2) of [low, high] per driven DoF."""
+    w = settings["workspace"]
+    return np.stack([w["pressure_low"], w["pressure_high"]], axis=1).astype(np.float64)
+
+
+def command_box(settings: dict[str, Any]) -> np.ndarray:
+    """Where commands are clipped: the target box widened by ``command_margin``, within the valves' range."""
+    span = np.diff(settings["arm_preset"]["control"]["pressure_range"])[0]
+    m = settings["workspace"]["command_margin"]
+    return np.clip(pressure_box(settings) + np.array([-m, m]), -span, span)
+
+
+def preset_path(kind: str) -> Path:
+    """The shipped preset of a controller kind: ``scenes/robot_<kind>.toml``."""
+    if kind not in KINDS:
+        raise ConfigError("controller", f"must be one of {', '.join(KINDS)} or a preset file, got {kind!r}")
+    return SCENES_DIR / f"robot_{kind}.toml"

@@ -1,0 +1,61 @@
+"""``cortexsim robot train`` / ``evaluate``: checkpoints, resume, JSON output."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from cortexsim.io import load_npz
+from robot.cli import main
+
+TINY = """
+[arm]
+preset = "{scenes}/softarm_3dof.toml"
+[workspace]
+pressure_low = [-1.0, -1.0, -1.0]
+pressure_high = [1.0, 1.0, 1.0]
+settle_time = 1.5
+[controller]
+kind = "trn"
+n_units = 10
+n_steps = 6
+lam = [3.0, 0.5]
+epsilon = [0.3, 0.05]
+coop_range = [4.0, 0.5]
+theta_epsilon = [0.7, 0.3]
+jacobian_epsilon = [0.7, 0.3]
+explore = [0.3, 0.1]
+n_corrections = 1
+"""
+
+
+@pytest.fixture
+def preset(tmp_path):
+    from robot.scene import SCENES_DIR
+    p = tmp_path / "tiny.toml"
+    p.write_text(TINY.format(scenes=SCENES_DIR))
+    return p
+
+
+def test_train_checkpoint_resume_and_evaluate_json(preset, tmp_path, capsys):
+    run = tmp_path / "run"
+    assert main(["train", str(preset), "--steps", "2", "--checkpoint-every", "1", "--out", str(run)]) == 0
+    _, meta = load_npz(run / "checkpoint.npz")
+    assert meta["trials_done"] == 2 and meta["kind"] == "trn"
+    assert main(["train", "--resume", str(run), "--steps", "4"]) == 0
+    _, meta = load_npz(run / "controller.npz")
+    assert meta["trials_done"] == 4 and len(meta["trial_errors_px"]) == 4 and meta["steps"] == 4
+    capsys.readouterr()
+    assert main(["evaluate", str(run / "controller.npz"), "--targets", "2", "--seed", "3", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    for key in ("mean_px", "median_px", "p90_px", "mean_mm"):
+        assert isinstance(result[key], float) and result[key] >= 0
+    assert result["n_targets"] == 2 and result["training_steps"] == 4
+
+
+def test_errors_are_one_line_messages(tmp_path, capsys):
+    assert main(["evaluate", str(tmp_path / "missing.npz")]) == 2
+    assert "not found" in capsys.readouterr().err
+    assert main(["train", "--resume", str(tmp_path)]) == 2
+    assert "checkpoint" in capsys.readouterr().err
