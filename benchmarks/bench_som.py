@@ -151,7 +151,7 @@ def main() -> None:
         impls = [(f"cortexsim:{a}:auto", steps) for a in archs]
         if "cpu" in archs:
             impls.append(("cortexsim:cpu:parallel", steps // 4))
-        impls += [("minisom", peer_steps), ("somoclu", steps)]
+        impls += [("minisom", peer_steps), ("somoclu", peer_steps if size == "256x256" else steps)]
         results = {}
         for impl, n in impls:
             res = run_worker(impl, h, w, n, args.timeout)

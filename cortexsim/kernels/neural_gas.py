@@ -86,6 +86,15 @@ class NeuralGasKernel:
             return d
 
         @ti.func
+        def dist2_reg(w: ti.template(), xv: ti.template(), i: ti.i32) -> ti.f32:
+            """dist2 with the stimulus already in registers (xv), hoisted out of the unit loop."""
+            d = 0.0
+            for k in ti.static(range(D)):
+                e = wrap_diff(xv[k], w[i, k], k)
+                d += e * e
+            return d
+
+        @ti.func
         def insert(sd: ti.template(), si: ti.template(), row: ti.i32, n: ti.i32, K: ti.i32,
                    d: ti.f32, i: ti.i32) -> ti.i32:
             """Insert (d, i) into the ascending buffer row of n <= K entries; returns the new n.
@@ -152,8 +161,22 @@ class NeuralGasKernel:
                 K = pi[t, 0]
                 n = 0
                 thr = ti.math.inf  # the K-th smallest distance so far: most units fail this test
-                for i in range(N):
-                    d = dist2(w, x, t, i)
+                # the stimulus in registers: the buffer writes below would otherwise
+                # make the compiler reload x[t, :] for every unit (measured ~25 %)
+                xv = ti.Vector([x[t, k] for k in ti.static(range(D))])
+                # distances 8 units at a time (independent, so they overlap in the
+                # pipeline), then the rarely-passed threshold test for each
+                # (measured 5 % faster than one at a time; a max-heap selection was
+                # tried as well and was 10 % slower at these K)
+                for ii in range(N // 8):
+                    dv = ti.Vector([dist2_reg(w, xv, ii * 8 + u) for u in ti.static(range(8))])
+                    for u in ti.static(range(8)):
+                        if dv[u] < thr or n < K:
+                            n = insert(sd, si, 0, n, K, dv[u], ii * 8 + u)
+                            if n == K:
+                                thr = sd[0, K - 1]
+                for i in range(N - N % 8, N):
+                    d = dist2_reg(w, xv, i)
                     if d < thr or n < K:
                         n = insert(sd, si, 0, n, K, d, i)
                         if n == K:
