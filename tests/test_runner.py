@@ -101,8 +101,7 @@ def test_cli_ctrl_c_writes_checkpoint_and_exits_130(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "cortexsim.cli", "run", str(preset), "--out", str(out),
                              "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline:  # wait until training has started
+    for _ in range(600):  # wait (up to ~2 min) until training has started
         if (out / "metrics.csv").is_file():
             break
         time.sleep(0.2)
