@@ -52,21 +52,21 @@ def main() -> None:
     man = HeterogeneousManifold()
     trn = TopologyRepresentingNetwork(200, n_steps=SNAPSHOTS[-1], random_state=args.seed)
     trn._start(man)  # fit() without the training: the snapshots train in stages
-    fig = plt.figure(figsize=(14, 9))
+    fig = plt.figure(figsize=(18, 6.5))
     for k, t in enumerate(SNAPSHOTS):
         trn.train_steps(man, t - trn.t_)
         w, e = trn.cluster_centers_, trn.edges_
-        ax = fig.add_subplot(3, 2, k + 1, projection="3d")
+        ax = fig.add_subplot(2, 3, k + 1, projection="3d")
         draw_manifold(ax, man)
         seg = w[e]
         for s in seg:
             ax.plot(s[:, 0], s[:, 1], s[:, 2], color="k", lw=0.5)
         ax.scatter(w[:, 0], w[:, 1], w[:, 2], s=6, color="tab:red", depthshade=False)
-        ax.set_title(f"t = {t:,}  ({len(e)} edges)", fontsize=10, y=0.85)
+        ax.set_title(f"t = {t:,}  ({len(e)} edges)", fontsize=11, y=0.8)
         ax.set_xlim(0, 6.1)
         ax.set_ylim(-0.05, 1.05)
         ax.set_zlim(-0.05, 1.05)
-        ax.set_box_aspect((6.1, 1.1, 1.1), zoom=1.0)
+        ax.set_box_aspect((6.1, 1.1, 1.1), zoom=1.1)
         ax.view_init(elev=30, azim=-58)
         ax.set_axis_off()
         part = man.part_of(w)
