@@ -10,10 +10,16 @@ simulated 3-DoF SoftArm with hysteresis, creep and drift on:
     neighbourhood shrinking over training), and cooperation + averaging of the
     motor response over the 5 nearest units after training;
 (b) the same in millimetres (ground truth);
-(c) long-time drift (a drift 2x stronger and 6x faster than the preset's):
-    the trained map frozen versus continued learning during use.
+(c) long-time drift (a drift 2x stronger and 6x faster than the preset's), with
+    3 corrections per movement: the trained map frozen, continued learning
+    (Widrow-Hoff rates floored at 0.3, cooperation range 3 ranks), and continued
+    learning plus a shared slow output offset (``shared_correction``); also
+    written alone to ``figures/output/fig11_drift.png``.
 
-Usage: ``python figures/fig11_positioning_error.py [--seeds 2] [--steps 400] [--quick]``.
+The controller is the preset's (``scenes/robot_trn.toml``): up to 10 corrections with
+the adaptive gain (``backtrack``); the dotted line in (a) is the 1 px goal.
+
+Usage: ``python figures/fig11_positioning_error.py [--seeds 2] [--steps 600] [--quick]``.
 Results are cached in ``figures/output/fig11_positioning_error.json``
 (``--replot`` draws from it without simulating).
 """
@@ -65,12 +71,14 @@ def learning_curve(settings: dict, seed: int, checkpoints: list[int], n_targets:
             ctl.train_trial(plant, gen.draw(target_rng)[0], explore_rng)
             done += 1
         r = evaluate_controller(ctl, eval_plant, test)
+        curve["final"] = {k: v for k, v in r.items()}
         curve["steps"].append(done)
         curve["px"].append(r["mean_px"])
         curve["mm"].append(r["mean_mm"])
         msg = f"  seed {seed} {settings['controller']['cooperation']:>4} step {done:4d}: {r['mean_px']:.2f} px"
         if averaging:
             ra = evaluate_controller(ctl, eval_plant, test, n_average=AVERAGE)
+            curve["final_avg"] = {k: v for k, v in ra.items()}
             curve["px_avg"].append(ra["mean_px"])
             curve["mm_avg"].append(ra["mean_mm"])
             msg += f", averaged {ra['mean_px']:.2f} px"
@@ -81,6 +89,14 @@ def learning_curve(settings: dict, seed: int, checkpoints: list[int], n_targets:
     return curve
 
 
+DRIFT_MODES = {
+    "frozen": {},
+    "learning": {"continued_rate_floor": 0.3},
+    "learning + shared offset": {"continued_rate_floor": 0.3, "shared_correction": 0.2},
+}
+DRIFT_CORRECTIONS = 3   # few corrections, so that the map's own accuracy shows
+
+
 def drift_experiment(settings: dict, controller_state: dict, seed: int, n_moves: int) -> dict:
     """Frozen versus continued learning under strong, fast drift, on identical arms and targets."""
     from robot.controllers.trn import TRNController
@@ -89,21 +105,23 @@ def drift_experiment(settings: dict, controller_state: dict, seed: int, n_moves:
     drifty["arm_preset"]["drift"].update(stationary_std=DRIFT_STD, time_constant=DRIFT_TIME)
     gen = make_targets(settings)
     out = {}
-    for mode in ("frozen", "learning"):
+    for mode, extra in DRIFT_MODES.items():
+        s = copy.deepcopy(settings)
+        s["controller"].update(extra)
         plant = make_plant(drifty, 30_000 + seed)
-        ctl = TRNController(settings, plant.n_outputs, np.zeros((2, 4)), np.zeros((3, 2)), seed)
+        ctl = TRNController(s, plant.n_outputs, np.zeros((2, 4)), np.zeros((3, 2)), seed)
         ctl.set_state(controller_state)
         coarse, final, times = [], [], []
         rng = np.random.default_rng([seed, 40])
         for i in range(n_moves):
             px, _ = gen.draw(rng)
-            reach = ctl.reach(plant, px, learn=(mode == "learning"))
+            reach = ctl.reach(plant, px, n_corrections=DRIFT_CORRECTIONS, learn=(mode != "frozen"))
             coarse.append(reach.errors_px[0])
             final.append(reach.final_error_px)
             times.append(plant.arm.time)
         out[mode] = {"coarse_px": coarse, "final_px": final, "time_s": times}
-        log(f"  drift {mode}: coarse {np.nanmean(coarse[-n_moves // 3:]):.2f} px, "
-            f"final {np.nanmean(final[-n_moves // 3:]):.2f} px over the last third")
+        log(f"  drift {mode}: coarse {np.nanmean(coarse[-n_moves // 2:]):.2f} px, "
+            f"final {np.nanmean(final[-n_moves // 2:]):.2f} px over the second half")
         plant.close()
     gen.close()
     return out
@@ -112,9 +130,10 @@ def drift_experiment(settings: dict, controller_state: dict, seed: int, n_moves:
 def simulate(args: argparse.Namespace) -> dict:
     base = load_settings(PRESET)
     base["controller"]["n_steps"] = args.steps
-    checkpoints = sorted({0, *[s for s in (25, 50, 100, 200, 400, 800) if s < args.steps], args.steps})
+    checkpoints = sorted({0, *[s for s in (100, 300) if s < args.steps], args.steps})
     results = {"checkpoints": checkpoints, "seeds": list(range(args.seeds)), "steps": args.steps,
-               "n_targets": args.targets, "average": AVERAGE, "runs": {"none": [], "rank": []}}
+               "n_targets": args.targets, "average": AVERAGE, "runs": {"none": [], "rank": []},
+               "controller": copy.deepcopy(base["controller"])}
     last_state = None
     for seed in range(args.seeds):
         for coop in ("none", "rank"):
@@ -139,6 +158,40 @@ def _band(ax, x, runs, key, label, color, style="-"):
         ax.fill_between(x, np.nanmin(y, axis=0), np.nanmax(y, axis=0), color=color, alpha=0.15, lw=0)
 
 
+DRIFT_COLORS = {"frozen": "tab:gray", "learning": "tab:blue", "learning + shared offset": "tab:purple"}
+
+
+def drift_panel(ax, drift: dict, window: int = 20) -> None:
+    for mode, d in drift.items():
+        color = DRIFT_COLORS.get(mode, "k")
+        t = np.array(d["time_s"]) / 60.0
+        for key, style in (("coarse_px", ":"), ("final_px", "-")):
+            y = np.array(d[key], float)
+            smooth = np.convolve(np.nan_to_num(y, nan=np.nanmean(y)), np.ones(window) / window, mode="valid")
+            ax.plot(t[window - 1:], smooth, style, color=color,
+                    label=f"{mode}, {'coarse move' if key == 'coarse_px' else f'after {DRIFT_CORRECTIONS} corrections'}")
+    ax.axhline(1.0, color="k", lw=0.8, ls=":")
+    ax.set_yscale("log")
+    ax.set_xlabel("simulated time under strong drift (min)")
+    ax.set_ylabel(f"error (px), running mean of {window} movements")
+    ax.set_title(f"(c) drift (std {DRIFT_STD}, {DRIFT_TIME:.0f} s): frozen vs continued learning")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+
+
+def plot_drift(results: dict, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    drift_panel(ax, results["drift"])
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=110)
+    tmp.replace(path)
+
+
 def plot(results: dict, path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -161,22 +214,8 @@ def plot(results: dict, path: Path) -> None:
     axes[0].set_title("(a) gripper-target error, camera pixels")
     axes[1].set_title("(b) ground truth, millimetres")
     if has_drift:
-        ax = axes[2]
-        for mode, color in (("frozen", "tab:gray"), ("learning", "tab:blue")):
-            d = results["drift"][mode]
-            t = np.array(d["time_s"]) / 60.0
-            for key, style in (("coarse_px", ":"), ("final_px", "-")):
-                y = np.array(d[key], float)
-                w = 15
-                smooth = np.convolve(np.nan_to_num(y, nan=np.nanmean(y)), np.ones(w) / w, mode="valid")
-                ax.plot(t[w - 1:], smooth, style, color=color,
-                        label=f"{mode}, {'coarse move' if key == 'coarse_px' else 'after corrections'}")
-        ax.set_yscale("log")
-        ax.set_xlabel("simulated time under strong drift (min)")
-        ax.set_ylabel("error (px), running mean of 15 movements")
-        ax.set_title("(c) long-time drift: frozen vs continued learning")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        drift_panel(axes[2], results["drift"])
+    axes[0].text(x[-1], 1.05, "1 px", ha="right", va="bottom", fontsize=8)
     n = len(results["seeds"])
     fig.suptitle(f"Fig. 11 -- TRN + Jacobians on the simulated SoftArm (hysteresis, creep, drift on; "
                  f"{n} seed{'s' if n > 1 else ''}, {results['n_targets']} held-out targets)", fontsize=10)
@@ -190,9 +229,9 @@ def plot(results: dict, path: Path) -> None:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=2)
-    ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--steps", type=int, default=600)
     ap.add_argument("--targets", type=int, default=20, help="held-out targets per evaluation")
-    ap.add_argument("--drift-moves", type=int, default=240)
+    ap.add_argument("--drift-moves", type=int, default=300)
     ap.add_argument("--quick", action="store_true", help="1 seed, 60 steps, 8 targets, 30 drift moves")
     ap.add_argument("--replot", action="store_true", help="draw from the cached JSON")
     ap.add_argument("--drift-only", action="store_true",
@@ -215,6 +254,8 @@ def main() -> int:
         results = simulate(args)
         atomic_write_json(cache, results)
     plot(results, OUT / "fig11_positioning_error.png")
+    if "drift" in results and isinstance(results["drift"], dict) and "frozen" in results["drift"]:
+        plot_drift(results, OUT / "fig11_drift.png")
     log(f"wrote {OUT / 'fig11_positioning_error.png'}")
     return 0
 

@@ -129,3 +129,17 @@ def test_state_round_trip_gives_identical_predictions():
 def test_bad_parameters_name_the_field(kw):
     with pytest.raises(ConfigError):
         LocalLinearMap(**{"n_units": 5, **kw})
+
+
+def test_rate_floor_keeps_continued_learning_from_freezing():
+    """Past n_steps the schedules hold their final rates; a floor raises them (drift tracking)."""
+    moved = {}
+    for floor in (0.0, 0.5):
+        m = _fresh(n_units=6, n_steps=5, theta_epsilon=(0.5, 1e-3), jacobian_epsilon=(0.5, 1e-3))
+        m.t_ = 10
+        x = m.centers[0]
+        before = m.theta.copy()
+        m.learn(x, x0=x, y0=np.ones(3), adapt=False, rate_floor=floor, coop_range=0.1)
+        moved[floor] = np.abs(m.theta - before).max()
+    assert moved[0.0] < 2e-3
+    assert moved[0.5] == pytest.approx(0.5, rel=1e-6)

@@ -186,7 +186,7 @@ class LocalLinearMap:
 
     def learn(self, x: np.ndarray, x0: np.ndarray | None = None, y0: np.ndarray | None = None,
               dx: np.ndarray | None = None, dy: np.ndarray | None = None, adapt: bool = True,
-              advance: bool = True, coop_range: float | None = None) -> np.ndarray:
+              advance: bool = True, coop_range: float | None = None, rate_floor: float = 0.0) -> np.ndarray:
         """One learning step for stimulus x (it picks the winner and the neighbourhood).
 
         ``(x0, y0)``: an observed input/output pair (output y0 led to input x0),
@@ -197,14 +197,15 @@ class LocalLinearMap:
         False for extra observations within the same trial.
         ``coop_range``: use this lambda_c instead of the schedule's (e.g. a fixed
         range for continued learning after training, when a drift moves all units alike).
+        ``rate_floor``: eps_theta and eps_A are at least this (continued learning).
         Returns the cooperation weights h used.
         """
         self._check_ready()
         x = np.asarray(x, np.float64)
         t = self.t_
         lam_c = float(self.coop_schedule.values(t, t + 1)[0]) if coop_range is None else float(coop_range)
-        eps_t = float(self.theta_schedule.values(t, t + 1)[0])
-        eps_a = float(self.jacobian_schedule.values(t, t + 1)[0])
+        eps_t = max(float(self.theta_schedule.values(t, t + 1)[0]), rate_floor)
+        eps_a = max(float(self.jacobian_schedule.values(t, t + 1)[0]), rate_floor)
         h = self.neighbourhood(x, lam_c)
         k = np.nonzero(h)[0]
         hk = h[k]

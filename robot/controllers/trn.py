@@ -30,6 +30,12 @@ from .plant import ArmPlant
 CAMERA_DIM = 4
 # Corrective movements per learning trial; each displacement is one Jacobian update.
 TRAINING_CORRECTIONS = 2
+# Adaptive correction gain (``backtrack``): a correction that removed less than 30 % of
+# the error raises the gain by 1.5 (up to MAX_GAIN); one that increased it halves it.
+SLOW_PROGRESS = 0.7
+MAX_GAIN = 4.0
+RETURN_MARGIN_PX = 0.5  # a reach that ended this much worse than its best returns there
+OVERSHOOT_PX = 0.0  # an increase above this counts as an overshoot
 
 
 class TRNController:
@@ -46,6 +52,8 @@ class TRNController:
                                   cooperation=c["cooperation"], coop_range=c["coop_range"],
                                   theta_epsilon=c["theta_epsilon"], jacobian_epsilon=c["jacobian_epsilon"],
                                   n_steps=c["n_steps"], random_state=seed)
+        # Shared slow correction of every unit's output (continued learning under drift).
+        self.bias = np.zeros(n_outputs)
         self.explore = ExponentialSchedule.from_value(c["explore"], c["n_steps"], "controller.explore")
         rng = np.random.default_rng([seed, 3])
         lo, hi = np.asarray(pixel_bounds, np.float64)
@@ -68,23 +76,51 @@ class TRNController:
         c = self.settings["controller"]
         n_corr = c["n_corrections"] if n_corrections is None else n_corrections
         k = self.n_average if n_average is None else n_average
+        gain = c.get("correction_gain", 1.0)
+        backtrack = c.get("backtrack", False)
         u = np.asarray(target_px, np.float64)
         jac = self.map.local_jacobian(u, k)
-        theta, obs = plant.move(self.map.predict(u, k))
+        coarse = self.map.predict(u, k) + self.bias
+        theta, obs = plant.move(coarse)
+        if not obs.visible:
+            # Lost by a camera (the linear extrapolation left the field of view): fall back
+            # to the nearest units' stored pressures, without extrapolation.
+            theta, obs = plant.move(self.map.theta[self.map.nearest(u, k)].mean(axis=0) + self.bias)
         out = Reach()
         err = out.record(theta, obs, u)
         for _ in range(n_corr):
             if not obs.visible or err <= c["tolerance_px"]:
                 break
-            new_theta, new_obs = plant.move(theta + jac @ (u - obs.pixels))
-            err = out.record(new_theta, new_obs, u)
-            if learn and new_obs.visible:
-                self.map.learn(u, dx=new_obs.pixels - obs.pixels, dy=new_theta - theta, adapt=False,
-                               advance=False, coop_range=c["continued_coop_range"])
+            new_theta, new_obs = plant.move(theta + gain * (jac @ (u - obs.pixels)))
+            prev_err, err = err, out.record(new_theta, new_obs, u)
+            if backtrack and err > prev_err + OVERSHOOT_PX:
+                # The step overshot or went the wrong way (a poor local Jacobian): halve the gain.
+                gain = max(0.5 * gain, 0.125)
+            elif backtrack and err > SLOW_PROGRESS * prev_err:
+                # Too timid (the Jacobian underestimates this direction): be bolder.
+                gain = min(1.5 * gain, MAX_GAIN)
+            if new_obs.visible:
+                dv, dth = new_obs.pixels - obs.pixels, new_theta - theta
+                if learn:
+                    self.map.learn(u, dx=dv, dy=dth, adapt=False, advance=False,
+                                   coop_range=c["continued_coop_range"],
+                                   rate_floor=c.get("continued_rate_floor", 0.0))
             theta, obs = new_theta, new_obs
+        if backtrack and out.errors_px and np.isfinite(err):
+            best = int(np.nanargmin(out.errors_px))
+            if err > out.errors_px[best] + RETURN_MARGIN_PX:
+                # Corrections made it worse: go back to the best command seen (hysteresis
+                # makes the return approximate).
+                theta, obs = plant.move(out.commands[best])
+                err = out.record(theta, obs, u)
         if learn:
-            self.map.learn(u, x0=obs.pixels if obs.visible else None, y0=theta,
-                           coop_range=c["continued_coop_range"])
+            shared = c.get("shared_correction", 0.0)
+            if shared > 0 and obs.visible and err <= c.get("shared_max_px", 2.0):
+                # A drift moves the whole map alike: a slow shared offset follows it everywhere,
+                # from the converged command's departure from the coarse prediction.
+                self.bias += shared * (theta - coarse)
+            self.map.learn(u, x0=obs.pixels if obs.visible else None, y0=theta - self.bias,
+                           coop_range=c["continued_coop_range"], rate_floor=c.get("continued_rate_floor", 0.0))
         return out
 
     def train_trial(self, plant: ArmPlant, target_px: np.ndarray, rng: np.random.Generator) -> Reach:
@@ -114,10 +150,15 @@ class TRNController:
 
     # ---------------------------------------------------------- persistence
     def get_state(self) -> dict[str, np.ndarray]:
-        return {k: np.asarray(v) for k, v in self.map.get_state().items()}
+        state = {k: np.asarray(v) for k, v in self.map.get_state().items()}
+        state["bias"] = self.bias.copy()
+        return state
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
+        state = dict(state)
+        bias = state.pop("bias", None)      # files written before the shared correction have none
         self.map.set_state({k: (v if np.ndim(v) else v.item()) for k, v in state.items()})
+        self.bias = np.zeros(self.map.out_dim) if bias is None else np.asarray(bias, np.float64).copy()
 
     @property
     def steps(self) -> int:
