@@ -6,6 +6,12 @@ Heavy modules (Taichi) load on first use, so ``import cortexsim`` is cheap.
 
 from __future__ import annotations
 
+import os as _os
+
+# Taichi prints a banner to stdout when imported; cortexsim reports the arch it
+# got itself, and stdout must stay clean for `--json` output.
+_os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "false")
+
 __version__ = "0.1.0"
 
 _LAZY = {

@@ -137,8 +137,14 @@ def init(arch: str | None = None, *, debug: bool = False, random_seed: int = 0) 
             for hook in _reinit_hooks:
                 hook()
         try:
-            ti.init(arch=_ti_arch(target), default_fp=ti.f32, debug=debug,
-                    random_seed=random_seed, offline_cache=True, log_level=ti.WARN)
+            import contextlib
+            import sys
+
+            # ti.init prints "[Taichi] Starting on arch=..." to stdout: keep stdout
+            # for results (JSON), the message goes to stderr
+            with contextlib.redirect_stdout(sys.stderr):
+                ti.init(arch=_ti_arch(target), default_fp=ti.f32, debug=debug,
+                        random_seed=random_seed, offline_cache=True, log_level=ti.WARN)
         except Exception as exc:  # a broken driver: say so plainly
             raise BackendError(f"arch: could not initialise Taichi on {target!r}: {exc}") from None
         got = _arch_name(ti.lang.impl.current_cfg().arch)

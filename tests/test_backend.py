@@ -43,3 +43,14 @@ def test_auto_never_picks_software_vulkan_without_a_gpu(monkeypatch):
     assert backend.auto_arch() == "cpu"
     monkeypatch.setattr(backend, "_has_gpu_device", lambda: True)
     assert backend.auto_arch() == "vulkan"
+
+
+def test_stdout_stays_clean_for_machine_readable_output():
+    """Neither Taichi's import banner nor its init message reaches stdout."""
+    code = ("import cortexsim\nfrom cortexsim import backend\nbackend.init('cpu')\n"
+            "import json\nprint(json.dumps({'ok': True}))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    import json
+
+    assert json.loads(r.stdout) == {"ok": True}
