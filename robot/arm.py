@@ -108,6 +108,12 @@ class SoftArm:
         self._site = self._id(mujoco.mjtObj.mjOBJ_SITE, "gripper_site")
         self._marker_geom = self._id(mujoco.mjtObj.mjOBJ_GEOM, "gripper_marker")
         self._base_damping = m.dof_damping[self._dof_adr].copy()
+        # Fingers (slide joints with a spring servo), if the scene has them.
+        fingers = [mujoco.mj_name2id(m, J, n) for n in ("finger_left", "finger_right")]
+        self._finger_joints = np.array(fingers) if min(fingers) >= 0 else None
+        if self._finger_joints is not None:
+            self._finger_qpos = m.jnt_qposadr[self._finger_joints]
+            self._finger_rest = m.qpos_spring[self._finger_qpos].copy()
 
     def _apply_preset(self) -> None:
         """Write the preset's muscles into the compiled model (it overrides muscles.xml)."""
@@ -163,6 +169,8 @@ class SoftArm:
         """
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
+        if self._finger_joints is not None:
+            m.qpos_spring[self._finger_qpos] = self._finger_rest
         self.drift.reset(np.random.default_rng(seed))
         self._external_torque[:] = 0.0
         for k, name in enumerate(DOF_NAMES):
@@ -283,6 +291,30 @@ class SoftArm:
             if calm >= 2:
                 return SettleResult(True, self.data.time - start)
         return SettleResult(False, self.data.time - start)
+
+    # ---------------------------------------------------------------- gripper
+    #: Finger servo references (m per finger, positive = opening; 0 = the 44 mm gap).
+    GRIP_OPEN = 0.008    # 60 mm between the inner faces
+    GRIP_CLOSED = -0.010  # 24 mm: squeezes a 40 mm object with ~5 N per finger
+
+    def grip(self, opening: float) -> None:
+        """Move both fingers' servo reference to ``opening`` (m per finger, + = open)."""
+        if self._finger_joints is None:
+            raise ConfigError("scene.mjcf", "the scene has no finger joints (finger_left, finger_right)")
+        lo, hi = self.model.jnt_range[self._finger_joints[0]]
+        self.model.qpos_spring[self._finger_qpos] = float(np.clip(opening, lo, hi))
+
+    def open_gripper(self) -> None:
+        self.grip(self.GRIP_OPEN)
+
+    def close_gripper(self) -> None:
+        self.grip(self.GRIP_CLOSED)
+
+    def finger_positions(self) -> np.ndarray:
+        """The two fingers' slide positions (m, + = open), as their encoders report them."""
+        if self._finger_joints is None:
+            return np.zeros(0)
+        return self.data.qpos[self._finger_qpos].copy()
 
     # ------------------------------------------------------------ observation
     @property

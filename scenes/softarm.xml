@@ -13,7 +13,7 @@
 -->
 <mujoco model="softarm">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicitfast" gravity="0 0 -9.81"/>
+  <option timestep="0.002" integrator="implicitfast" gravity="0 0 -9.81" impratio="10" cone="elliptic"/>
 
   <visual>
     <global offwidth="640" offheight="480"/>

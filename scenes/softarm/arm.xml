@@ -32,8 +32,18 @@
                 <geom name="gripper_marker" type="sphere" pos="0 0 0.035" size="0.022" material="gripper_red" mass="0.05"/>
                 <site name="gripper_site" pos="0 0 0.035" size="0.005" rgba="1 1 1 0"/>
                 <geom name="finger_bar" type="box" pos="0 0 0.063" size="0.03 0.006 0.004" mass="0.04"/>
-                <geom name="finger_left" type="box" pos=" 0.026 0 0.09" size="0.004 0.008 0.025" mass="0.03"/>
-                <geom name="finger_right" type="box" pos="-0.026 0 0.09" size="0.004 0.008 0.025" mass="0.03"/>
+                <!-- Two fingers on slide joints (positive = opening; 0 = a 44 mm gap
+                     between the inner faces).  Each is a position servo: a joint spring
+                     whose reference robot.arm.SoftArm.grip() moves (no actuator, so the
+                     muscle actuators stay the model's only ones). -->
+                <body name="finger_left" pos=" 0.026 0 0.09">
+                  <joint name="finger_left" type="slide" axis="1 0 0" range="-0.012 0.010" stiffness="600" damping="4" armature="0.01"/>
+                  <geom name="finger_left" type="box" size="0.004 0.008 0.025" mass="0.03" condim="4" friction="2 0.02 0.002" solref="0.004 1" solimp="0.95 0.99 0.001"/>
+                </body>
+                <body name="finger_right" pos="-0.026 0 0.09">
+                  <joint name="finger_right" type="slide" axis="-1 0 0" range="-0.012 0.010" stiffness="600" damping="4" armature="0.01"/>
+                  <geom name="finger_right" type="box" size="0.004 0.008 0.025" mass="0.03" condim="4" friction="2 0.02 0.002" solref="0.004 1" solimp="0.95 0.99 0.001"/>
+                </body>
               </body>
             </body>
           </body>
