@@ -56,6 +56,39 @@ def max_ranks(lam_max: float, tol: float, n_units: int) -> int:
     return int(ranks_needed([lam_max], tol, n_units)[0])
 
 
+@ti.func
+def insert_ranked(sd: ti.template(), si: ti.template(), row: ti.i32, n: ti.i32, K: ti.i32,
+           d: ti.f32, i: ti.i32) -> ti.i32:
+    """Insert (d, i) into the ascending buffer row of n <= K entries; returns the new n.
+
+    Strict comparisons keep earlier (lower-index) entries first on ties.
+    """
+    nn = n
+    take = 1
+    if n == K:
+        if d >= sd[row, K - 1]:
+            take = 0
+    if take == 1:
+        p = n
+        if n == K:
+            p = K - 1  # the old K-th entry drops out
+        else:
+            nn = n + 1
+        # no `break` here: it miscompiled inside the serial step loop on Vulkan
+        moving = p > 0
+        while moving:
+            if sd[row, p - 1] > d:
+                sd[row, p] = sd[row, p - 1]
+                si[row, p] = si[row, p - 1]
+                p -= 1
+                moving = p > 0
+            else:
+                moving = False
+        sd[row, p] = d
+        si[row, p] = i
+    return nn
+
+
 class NeuralGasKernel:
     """Compiled neural-gas (+ optional CHL) kernels for N units in D dimensions.
 
@@ -93,38 +126,6 @@ class NeuralGasKernel:
                 e = wrap_diff(xv[k], w[i, k], k)
                 d += e * e
             return d
-
-        @ti.func
-        def insert(sd: ti.template(), si: ti.template(), row: ti.i32, n: ti.i32, K: ti.i32,
-                   d: ti.f32, i: ti.i32) -> ti.i32:
-            """Insert (d, i) into the ascending buffer row of n <= K entries; returns the new n.
-
-            Strict comparisons keep earlier (lower-index) entries first on ties.
-            """
-            nn = n
-            take = 1
-            if n == K:
-                if d >= sd[row, K - 1]:
-                    take = 0
-            if take == 1:
-                p = n
-                if n == K:
-                    p = K - 1  # the old K-th entry drops out
-                else:
-                    nn = n + 1
-                # no `break` here: it miscompiled inside the serial step loop on Vulkan
-                moving = p > 0
-                while moving:
-                    if sd[row, p - 1] > d:
-                        sd[row, p] = sd[row, p - 1]
-                        si[row, p] = si[row, p - 1]
-                        p -= 1
-                        moving = p > 0
-                    else:
-                        moving = False
-                sd[row, p] = d
-                si[row, p] = i
-            return nn
 
         @ti.func
         def move(w: ti.template(), x: ti.template(), t: ti.i32, j: ti.i32, c: ti.f32):
@@ -172,13 +173,13 @@ class NeuralGasKernel:
                     dv = ti.Vector([dist2_reg(w, xv, ii * 8 + u) for u in ti.static(range(8))])
                     for u in ti.static(range(8)):
                         if dv[u] < thr or n < K:
-                            n = insert(sd, si, 0, n, K, dv[u], ii * 8 + u)
+                            n = insert_ranked(sd, si, 0, n, K, dv[u], ii * 8 + u)
                             if n == K:
                                 thr = sd[0, K - 1]
                 for i in range(N - N % 8, N):
                     d = dist2_reg(w, xv, i)
                     if d < thr or n < K:
-                        n = insert(sd, si, 0, n, K, d, i)
+                        n = insert_ranked(sd, si, 0, n, K, d, i)
                         if n == K:
                             thr = sd[0, K - 1]
                 inv_lam = pf[t, 0]
@@ -214,7 +215,7 @@ class NeuralGasKernel:
                         K = pi[t, 0]
                         n = 0
                         for i in range(b * BS, ti.min(b * BS + BS, N)):
-                            n = insert(sd, si, b, n, K, dist2(w, x, t, i), i)
+                            n = insert_ranked(sd, si, b, n, K, dist2(w, x, t, i), i)
                         si[b, KM] = n
                 ti.loop_config(serialize=True)
                 for _ in range(1):
@@ -228,7 +229,7 @@ class NeuralGasKernel:
                                 if n == K:
                                     if d >= sd[NB, K - 1]:
                                         break  # the rest of this sorted block is no better
-                                n = insert(sd, si, NB, n, K, d, si[b, m])
+                                n = insert_ranked(sd, si, NB, n, K, d, si[b, m])
                         si[NB, KM] = n
                         i0 = si[NB, 0]
                         i1 = i0
@@ -317,27 +318,7 @@ def _batch_kernel(n_units: int, dim: int, k_max: int):
                 for k in ti.static(range(D)):
                     e = x[m, k] - w[i, k]
                     d += e * e
-                take = 1
-                if n == K:
-                    if d >= sd[m, K - 1]:
-                        take = 0
-                if take == 1:
-                    p = n
-                    if n == K:
-                        p = K - 1
-                    else:
-                        n += 1
-                    moving = p > 0
-                    while moving:
-                        if sd[m, p - 1] > d:
-                            sd[m, p] = sd[m, p - 1]
-                            si[m, p] = si[m, p - 1]
-                            p -= 1
-                            moving = p > 0
-                        else:
-                            moving = False
-                    sd[m, p] = d
-                    si[m, p] = i
+                n = insert_ranked(sd, si, m, n, K, d, i)
             for r in range(n):
                 h = ti.exp(-ti.cast(r, ti.f32) * inv_lam)
                 j = si[m, r]

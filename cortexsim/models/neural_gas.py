@@ -218,12 +218,6 @@ class NeuralGas(OnlineModel):
         return float(np.mean(self._bmus(X)[2].astype(np.float64)))
 
     # ------------------------------------------------------------ persistence
-    def get_state(self) -> dict[str, Any]:
-        """Everything needed to continue training exactly where it stopped."""
-        self._check_fitted()
-        return {"weights": self._w.to_numpy(), "t": int(self.t_), "seed": int(self.seed_),
-                "periods": np.asarray(self._periods, np.float64), "kind": self._kind}
-
     def set_state(self, state: dict[str, Any], source: StimulusSource | None = None) -> None:
         """Restore :meth:`get_state`'s output (``source`` gives D when not fitted)."""
         w = np.asarray(state["weights"], np.float32)

@@ -66,6 +66,12 @@ class OnlineModel:
         self._setup(source)
         self._w.from_numpy(self._initial_weights(source))
 
+    def get_state(self) -> dict:
+        """Everything needed to continue training exactly where it stopped."""
+        self._check_fitted()
+        return {"weights": self._w.to_numpy(), "t": int(self.t_), "seed": int(self.seed_),
+                "periods": np.asarray(self._periods, np.float64), "kind": self._kind}
+
     def _check_fitted(self) -> None:
         if self._w is None:
             raise RuntimeError(f"this {type(self).__name__} is not fitted yet; call fit() first")
