@@ -148,6 +148,18 @@ class NeuralGasKernel:
                 age[i0, j] = a
                 age[j, i0] = a
 
+        @ti.func
+        def consider(sd: ti.template(), si: ti.template(), n: ti.i32, K: ti.i32, thr: ti.f32,
+                     d: ti.f32, i: ti.i32):
+            """Rank unit i (distance d) if it beats the running K-th best ``thr``."""
+            nn = n
+            tt = thr
+            if d < thr or n < K:
+                nn = insert_ranked(sd, si, 0, n, K, d, i)
+                if nn == K:
+                    tt = sd[0, K - 1]
+            return nn, tt
+
         @ti.kernel
         def train_serial(w: ti.types.ndarray(dtype=ti.f32, ndim=2),
                          x: ti.types.ndarray(dtype=ti.f32, ndim=2),
@@ -172,16 +184,9 @@ class NeuralGasKernel:
                 for ii in range(N // 8):
                     dv = ti.Vector([dist2_reg(w, xv, ii * 8 + u) for u in ti.static(range(8))])
                     for u in ti.static(range(8)):
-                        if dv[u] < thr or n < K:
-                            n = insert_ranked(sd, si, 0, n, K, dv[u], ii * 8 + u)
-                            if n == K:
-                                thr = sd[0, K - 1]
+                        n, thr = consider(sd, si, n, K, thr, dv[u], ii * 8 + u)
                 for i in range(N - N % 8, N):
-                    d = dist2_reg(w, xv, i)
-                    if d < thr or n < K:
-                        n = insert_ranked(sd, si, 0, n, K, d, i)
-                        if n == K:
-                            thr = sd[0, K - 1]
+                    n, thr = consider(sd, si, n, K, thr, dist2_reg(w, xv, i), i)
                 inv_lam = pf[t, 0]
                 eps = pf[t, 1]
                 for r in range(n):
