@@ -66,13 +66,33 @@ def run_case(case: str, seeds: int, steps: int, num_cpus: int) -> list[dict]:
     return [dict(r, sweep_dir=str(SWEEPS / case)) for r in res.rows if r["status"] == "complete"]
 
 
+AMPLITUDE_WINDOW = 1.3     # fit the amplitude on ordered points up to 1.3 p*_theory
+ORDERED_FRACTION = 0.1     # "ordered" = static rms above 10 % of the sweep's largest
+
+
+def ordered_window(p: np.ndarray, rms: np.ndarray, p_star_th: float) -> np.ndarray:
+    """Points above threshold, chosen from the data (``order_parameters.ordered_points``):
+    static rms above ORDERED_FRACTION of the sweep's largest (the flat state's largest, at
+    0.95 p*, reaches 7-9 % of it) and p <= AMPLITUDE_WINDOW p*_theory, near onset."""
+    from cortexsim.analysis import order_parameters as op
+
+    return op.ordered_points(p, rms, AMPLITUDE_WINDOW * p_star_th, ORDERED_FRACTION)
+
+
 def fit_amplitude(p: np.ndarray, rms: np.ndarray, p_star_th: float) -> tuple[float, float]:
-    """rms^2 = a (p^2 - p*^2) on the points just above threshold, 1.05 <= p / p*_theory <= 1.3
-    (closer in, finite-eps fluctuations round the transition; farther out the bounded
-    columnar component saturates and the square-root law no longer holds)."""
-    sel = (p >= 1.05 * p_star_th - 1e-9) & (p <= 1.3 * p_star_th + 1e-9)
-    a, b = np.polyfit(p[sel] ** 2, rms[sel] ** 2, 1)
-    return math.sqrt(-b / a), a
+    """Square-root law rms^2 = a (p^2 - p*^2) on the ordered points near onset; (p*, a)."""
+    from cortexsim.analysis import order_parameters as op
+
+    sel = ordered_window(p, rms, p_star_th)
+    return op.fit_sqrt_onset(p[sel], rms[sel])
+
+
+def fit_amplitude_landau(p: np.ndarray, rms: np.ndarray, p_star_th: float) -> tuple[float, float, float]:
+    """p^2 = p*^2 + beta A^2 + gamma A^4 on the same points (``order_parameters.fit_landau_onset``)."""
+    from cortexsim.analysis import order_parameters as op
+
+    sel = ordered_window(p, rms, p_star_th)
+    return op.fit_landau_onset(p[sel], rms[sel])
 
 
 def fit_fluctuations(p: np.ndarray, power: np.ndarray, p_star_th: float) -> tuple[float, float]:
@@ -135,10 +155,20 @@ def plot_transition(results: dict, rows_by_case: dict) -> None:
         ax = axes[0, j]
         ax.plot(p, rms, "o", ms=3, color="0.6", label="rms (late-phase mean, with fluctuations)")
         ax.plot(p, static, "o", ms=4, label="static order parameter (rms of time mean)")
-        pm = res["p_star_amplitude"] / p_star
-        xs = np.linspace(pm, 1.3, 100)
-        ax.plot(xs, np.sqrt(res["amplitude_slope"] * p_star ** 2 * (xs ** 2 - pm ** 2)), "-",
-                label=f"fit A² ∝ p² − p*² (1.05–1.3): p*/p*ₜₕ = {pm:.3f}")
+        sel = ordered_window(p, static, 1.0)
+        ax.plot(p[sel], static[sel], "o", ms=7, mfc="none", color="C1", label="points fitted")
+        pm = res["p_star_sqrt_law"] / p_star
+        xs = np.linspace(pm, AMPLITUDE_WINDOW, 100)
+        ax.plot(xs, np.sqrt(res["amplitude_slope"] * p_star ** 2 * (xs ** 2 - pm ** 2)), ":", color="C1",
+                label=f"fit A² ∝ p² − p*²: p*/p*ₜₕ = {pm:.3f}")
+        # next order, p^2 = p*^2 + beta A^2 + gamma A^4, drawn parametrically in A
+        fit = res["amplitude_fit"]
+        pl = res["p_star_amplitude"] / p_star
+        A = np.linspace(0.0, static[sel].max() * 1.05, 200)
+        xl = np.sqrt(np.maximum(pl ** 2 + (fit["beta"] * A ** 2 + fit["gamma"] * A ** 4) / p_star ** 2, 0.0))
+        ax.plot(xl, A, "-", color="C3",
+                label=f"fit p² = p*² + βA² + γA⁴: p*/p*ₜₕ = {pl:.3f}"
+                      + (" (β < 0: first order)" if fit["beta"] < 0 else ""))
         ax.axvline(1.0, color="k", ls="--", lw=1, label="theory p*")
         ax.set_title(LABEL[case])
         ax.set_xlabel("p / p*(theory)")
@@ -313,17 +343,25 @@ def main(argv: list[str] | None = None) -> int:
         p = np.array([r[path] for r in rows])
         static = static_rms(rows, name)
         ps_amp, slope = fit_amplitude(p, static, p_star)
+        ps_lan, beta, gamma = fit_amplitude_landau(p, static, p_star)
         ps_fl, C = fit_fluctuations(p / p_star, np.array([r[f"{name}_mode_power"] for r in rows]), 1.0)
         ps_fl *= p_star
         onset = onset_wavelength(rows, case)
-        results[case] = {"p_star_theory": p_star, "p_star_amplitude": ps_amp, "amplitude_slope": slope,
+        results[case] = {"p_star_theory": p_star, "p_star_amplitude": ps_lan,
+                         "amplitude_fit": {"law": "p^2 = p*^2 + beta A^2 + gamma A^4", "beta": beta,
+                                           "gamma": gamma, "window": f"A > {ORDERED_FRACTION} max A, "
+                                                                     f"p <= {AMPLITUDE_WINDOW} p*_theory",
+                                           "n_points": int(ordered_window(p, static, p_star).sum())},
+                         "p_star_sqrt_law": ps_amp, "rel_error_p_star_sqrt_law": ps_amp / p_star - 1,
+                         "amplitude_slope": slope,
                          "static_rms": static.tolist(), "p_over_p_star": (p / p_star).tolist(),
                          "p_star_fluctuations": ps_fl, "fluct_C": C, "onset": onset,
                          "wavelength_theory": math.sqrt(2) * math.pi * SIGMA_H,
-                         "rel_error_p_star": ps_amp / p_star - 1,
+                         "rel_error_p_star": ps_lan / p_star - 1,
                          "rel_error_wavelength": onset["wavelength"] / (math.sqrt(2) * math.pi * SIGMA_H) - 1}
         rows_by_case[case] = rows
-        print(f"  {case}: p* theory {p_star:.3f}, from amplitude {ps_amp:.3f} ({ps_amp / p_star - 1:+.1%}), "
+        print(f"  {case}: p* theory {p_star:.3f}, from amplitude {ps_lan:.3f} ({ps_lan / p_star - 1:+.1%}; "
+              f"square-root law alone {ps_amp / p_star - 1:+.1%}, beta {beta:+.2f}, gamma {gamma:+.3f}), "
               f"from fluctuations {ps_fl:.3f}; onset wavelength {onset['wavelength']:.2f} "
               f"(theory {math.sqrt(2) * math.pi * SIGMA_H:.2f})")
     plot_transition(results, rows_by_case)

@@ -101,3 +101,33 @@ def test_fluctuation_variance_and_mode_power_of_a_noisy_mode():
     assert op.mode_power(snaps, k_center=3 * k) == pytest.approx(0.0, abs=1e-12)
     with pytest.raises(ValueError):
         op.fluctuation_variance(snaps[:1])
+
+
+def test_sqrt_and_landau_onset_fits_recover_a_supercritical_threshold():
+    p_star = 2.3
+    p = np.linspace(0.6, 1.3, 15) * p_star
+    A = np.sqrt(np.clip(0.7 * (p ** 2 - p_star ** 2), 0, None)) + 0.02  # a small flat-state floor
+    sel = op.ordered_points(p, A, 1.3 * p_star)
+    assert np.all(p[sel] > p_star) and sel.sum() >= 5   # the flat floor is left out
+    ps, a = op.fit_sqrt_onset(p[sel], A[sel])
+    assert abs(ps / p_star - 1) < 0.02 and abs(a / 0.7 - 1) < 0.1
+    ps2, beta, gamma = op.fit_landau_onset(p[sel], A[sel])
+    assert abs(ps2 / p_star - 1) < 0.02 and beta > 0
+
+
+def test_landau_fit_recovers_a_first_order_threshold_where_the_sqrt_law_lands_low():
+    # the stable buckled branch of p^2 = p*^2 + beta A^2 + gamma A^4 with beta < 0 < gamma
+    p_star, beta, gamma = 2.0, -0.8, 0.5
+    A = np.linspace(1.0, 2.2, 12)            # dp/dA > 0 beyond A^2 = -beta / (2 gamma) = 0.8
+    p = np.sqrt(p_star ** 2 + beta * A ** 2 + gamma * A ** 4)
+    ps, b, g = op.fit_landau_onset(p, A)
+    assert abs(ps - p_star) < 1e-6 and abs(b - beta) < 1e-6 and abs(g - gamma) < 1e-6
+    ps_sqrt, _ = op.fit_sqrt_onset(p, A)
+    assert ps_sqrt < 0.97 * p_star          # the square-root law is biased low here
+
+
+def test_onset_fits_reject_too_few_points():
+    with pytest.raises(ValueError):
+        op.fit_landau_onset(np.array([1.0, 1.1]), np.array([0.5, 0.7]))
+    with pytest.raises(ValueError):
+        op.ordered_points(np.ones(3), np.ones(4), 1.0)

@@ -274,3 +274,45 @@ def critical_wavenumber(k: np.ndarray, zeta_k: np.ndarray) -> tuple[float, float
             kp = -c[1] / (2 * c[0])
             return float(kp), float(1.0 / np.polyval(c, kp))
     return float(k[i]), float(1.0 / inv[i])
+
+
+# --------------------------------------------------------- critical point from the amplitude
+def ordered_points(p: np.ndarray, amplitude: np.ndarray, p_max: float,
+                   fraction: float = 0.1) -> np.ndarray:
+    """Mask of the sweep points in the ordered (buckled) state near onset: the static
+    order parameter exceeds ``fraction`` of its largest value in the sweep and p <= p_max
+    (farther out the bounded columnar component saturates and the expansion fails)."""
+    p, amplitude = np.asarray(p, float), np.asarray(amplitude, float)
+    if p.shape != amplitude.shape or p.ndim != 1:
+        raise ValueError(f"p and amplitude must be 1-D of one length, got {p.shape} and {amplitude.shape}")
+    return (amplitude > fraction * amplitude.max()) & (p <= p_max * (1 + 1e-12))
+
+
+def fit_sqrt_onset(p: np.ndarray, amplitude: np.ndarray) -> tuple[float, float]:
+    """Supercritical (square-root) law A^2 = a (p^2 - p*^2), least squares in (p^2, A^2);
+    returns (p*, a).  Pass only ordered points (:func:`ordered_points`)."""
+    p, amplitude = np.asarray(p, float), np.asarray(amplitude, float)
+    if p.size < 2:
+        raise ValueError("need at least 2 ordered points to fit the square-root law")
+    a, b = np.polyfit(p ** 2, amplitude ** 2, 1)
+    if a <= 0 or b >= 0:
+        return float("nan"), float(a)
+    return float(np.sqrt(-b / a)), float(a)
+
+
+def fit_landau_onset(p: np.ndarray, amplitude: np.ndarray) -> tuple[float, float, float]:
+    """Amplitude equation to next order: p^2 = p*^2 + beta A^2 + gamma A^4.
+
+    The stationary states of the Landau expansion dA/dt = r A - b A^3 - c A^5 with
+    r proportional to p^2 - p*^2 (docs/phase_transition.md).  beta > 0 with gamma ~ 0 is
+    the square-root law; beta < 0 < gamma a weakly first-order (subcritical) onset, where a
+    square-root fit lands low.  Linear in (p*^2, beta, gamma): ordinary least squares.
+    Returns (p*, beta, gamma); p* is NaN when the fitted p*^2 is not positive.
+    Pass only ordered points (:func:`ordered_points`).
+    """
+    p, amplitude = np.asarray(p, float), np.asarray(amplitude, float)
+    if p.size < 3:
+        raise ValueError("need at least 3 ordered points to fit the Landau onset")
+    A2 = amplitude ** 2
+    (ps2, beta, gamma), *_ = np.linalg.lstsq(np.c_[np.ones_like(A2), A2, A2 ** 2], p ** 2, rcond=None)
+    return (float(np.sqrt(ps2)) if ps2 > 0 else float("nan")), float(beta), float(gamma)

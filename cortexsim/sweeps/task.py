@@ -38,9 +38,21 @@ def guarded(task: TaskFn, base_cfg: dict, overrides: dict, run_dir: str, options
     import traceback
 
     try:
-        return {"row": task(base_cfg, overrides, run_dir, options)}
+        row = task(base_cfg, overrides, run_dir, options)
+        return {"row": {**row, "gpu_ids": _ray_gpu_ids()}}
     except Exception as exc:  # reported in the table, never dropped
         return {"error": f"{type(exc).__name__}: {exc}"[:500], "traceback": traceback.format_exc()[-4000:]}
+
+
+def _ray_gpu_ids() -> str:
+    """The GPUs Ray gave this task ("" for a CPU task or outside Ray): provenance, and
+    the proof that a GPU task asked for them."""
+    try:
+        import ray
+
+        return ",".join(str(g) for g in ray.get_gpu_ids()) if ray.is_initialized() else ""
+    except Exception:  # not in a Ray worker
+        return ""
 
 
 def run_status(run_dir: Path) -> str | None:
