@@ -7,8 +7,9 @@
    shorter stretch and its time per step is reported (MiniBatchKMeans with
    as many clusters as a sizeable part of the data is not meaningful: n/a).
 3. The kind of data of Martinetz et al. (1993): 15 separate clusters, 60
-   units; quantisation error of neural gas vs k-means (random and k-means++
-   initialisation, and MiniBatchKMeans).
+   units; quantisation error of neural gas (online, batch, and online followed
+   by Lloyd iterations) vs k-means (random and k-means++ initialisation, and
+   MiniBatchKMeans).
 
     PYTHONPATH=. python benchmarks/bench_ng.py [--quick]
 """
@@ -136,6 +137,13 @@ def main() -> None:
         for steps in (20_000, 200_000):
             ng = NeuralGas(60, n_steps=steps, random_state=seed, init="samples").fit(x2)
             qe.setdefault(f"neural gas ({steps // 1000}k steps)", []).append(distortion(ng.cluster_centers_, t2))
+            # Lloyd iterations from the neural-gas units: the local minimum of the basin
+            # neural gas found (lambda -> 0 is k-means), to compare basins with k-means++
+            km = KMeans(60, init=ng.cluster_centers_.astype(np.float64), n_init=1).fit(x2)
+            qe.setdefault(f"neural gas ({steps // 1000}k) + Lloyd", []).append(
+                distortion(km.cluster_centers_.astype(np.float32), t2))
+        ng = NeuralGas(60, algorithm="batch", random_state=seed, init="samples").fit(x2)
+        qe.setdefault("batch neural gas (30 epochs)", []).append(distortion(ng.cluster_centers_, t2))
         km = KMeans(60, init="random", n_init=1, random_state=seed).fit(x2)
         qe.setdefault("k-means, random init", []).append(distortion(km.cluster_centers_.astype(np.float32), t2))
         km = KMeans(60, init="k-means++", n_init=1, random_state=seed).fit(x2)
