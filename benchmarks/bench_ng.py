@@ -65,14 +65,16 @@ def stream_of(model: NeuralGas, data: np.ndarray, n_steps: int) -> np.ndarray:
 
 
 def run_case(n_units: int, n_steps: int, data: np.ndarray, test: np.ndarray, numpy_steps: int,
-             kmeans: bool, rows: list) -> None:
+             kmeans: bool, rows: list, repeats: int = 3) -> None:
     from sklearn.cluster import MiniBatchKMeans
 
     kw = dict(n_units=n_units, n_steps=n_steps, random_state=0, init="samples")
     warm = NeuralGas(**{**kw, "n_steps": 10}).fit(data)  # compile outside the timing
-    t = time.perf_counter()
-    ng = NeuralGas(**kw).fit(data)
-    t_ti = time.perf_counter() - t
+    t_ti = float("inf")
+    for _ in range(repeats):  # best of `repeats`, as timeit does: the least disturbed run
+        t = time.perf_counter()
+        ng = NeuralGas(**kw).fit(data)
+        t_ti = min(t_ti, time.perf_counter() - t)
     d_ti = distortion(ng.cluster_centers_, test)
     rows.append((f"taichi NG ({ng._mode})", n_units, n_steps, t_ti, t_ti / n_steps * 1e6, d_ti))
 
@@ -82,9 +84,11 @@ def run_case(n_units: int, n_steps: int, data: np.ndarray, test: np.ndarray, num
     x = stream_of(ref, data, numpy_steps)
     lam = ref.lam_schedule.values(0, numpy_steps).astype(np.float64)
     eps = ref.epsilon_schedule.values(0, numpy_steps).astype(np.float64)
-    t = time.perf_counter()
-    w_np = numpy_neural_gas(w0, x, lam, eps, ref.tol)
-    t_np = time.perf_counter() - t
+    t_np = float("inf")
+    for _ in range(repeats):
+        t = time.perf_counter()
+        w_np = numpy_neural_gas(w0, x, lam, eps, ref.tol)
+        t_np = min(t_np, time.perf_counter() - t)
     d_np = distortion(w_np, test) if numpy_steps == n_steps else float("nan")
     rows.append(("numpy NG", n_units, numpy_steps, t_np, t_np / numpy_steps * 1e6, d_np))
     if kmeans:
@@ -108,22 +112,23 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer steps (smoke run)")
+    ap.add_argument("--repeats", type=int, default=3, help="time the best of this many runs (default 3)")
     args = ap.parse_args()
     arch = backend.ensure_init()
-    print(f"arch: {arch}")
+    print(f"arch: {arch}; times are the best of {args.repeats} runs at N = 1,000")
     steps = 5_000 if args.quick else 50_000
 
     data = clustered(200_000, 3, 15, seed=1)
     test = clustered(50_000, 3, 15, seed=1)[::-1].copy()
     rows: list = []
-    run_case(1_000, steps, data, test, steps, True, rows)
+    run_case(1_000, steps, data, test, steps, True, rows, args.repeats)
     print_rows("N = 1,000 units, 3-D clustered data", rows)
     ti_row, np_row = rows[0], rows[1]
     print(f"speed-up over numpy: {np_row[3] / ti_row[3]:.1f}x; distortion ratio taichi/numpy "
           f"{ti_row[5] / np_row[5]:.4f}")
 
     rows = []
-    run_case(100_000, steps, data, test, 1_000 if not args.quick else 200, False, rows)
+    run_case(100_000, steps, data, test, 1_000 if not args.quick else 200, False, rows, 1)
     print_rows("N = 100,000 units (numpy: time per step over a shorter run)", rows)
     print(f"speed-up per step over numpy: {rows[1][4] / rows[0][4]:.1f}x")
 
