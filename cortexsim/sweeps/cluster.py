@@ -11,12 +11,14 @@ tasks pass only configs and rows, never arrays).
 from __future__ import annotations
 
 import os
+import time
 from contextlib import contextmanager
 from typing import Iterator
 
 from ..errors import ConfigError
 
 LOCAL_OBJECT_STORE_BYTES = 200 * 1024 ** 2
+CLIENT_ATTEMPTS = 3  # connection attempts to a ray:// (Ray Client) address
 
 
 def _check_address(address: str | None) -> None:
@@ -38,10 +40,19 @@ def ray_cluster(address: str | None = None, num_cpus: int | None = None,
                  include_dashboard=False, object_store_memory=LOCAL_OBJECT_STORE_BYTES,
                  log_to_driver=False, configure_logging=True, logging_level="ERROR")
     else:
-        try:
-            ray.init(address=address, log_to_driver=False, logging_level="ERROR")
-        except ConnectionError as exc:
-            raise ConfigError("--address", f"cannot connect to Ray at {address!r}: {exc}") from None
+        # The Ray Client server starts one process per client and that start fails now
+        # and then on a busy machine ("Starting Ray client server failed"): try again
+        # before giving up.  A plain HOST:PORT address connects once.
+        attempts = CLIENT_ATTEMPTS if address.startswith("ray://") else 1
+        for attempt in range(1, attempts + 1):
+            try:
+                ray.init(address=address, log_to_driver=False, logging_level="ERROR")
+                break
+            except ConnectionError as exc:
+                if attempt == attempts or "client server failed" not in str(exc):
+                    raise ConfigError("--address", f"cannot connect to Ray at {address!r}: {exc}") from None
+                ray.shutdown()
+                time.sleep(2.0)
     try:
         yield dict(ray.cluster_resources())
     finally:
