@@ -14,7 +14,9 @@ simulated 3-DoF SoftArm with hysteresis, creep and drift on:
     3 corrections per movement: the trained map frozen, continued learning
     (Widrow-Hoff rates floored at 0.3, cooperation range 3 ranks), and continued
     learning plus a shared slow output offset (``shared_correction``); also
-    written alone to ``figures/output/fig11_drift.png``.
+    written alone to ``figures/output/fig11_drift.png``.  One seed, one drift
+    realisation: the several-seed comparison, with a monotone ageing of the
+    muscles besides, is ``figures/fig11_long_drift.py``.
 
 The controller is the preset's (``scenes/robot_trn.toml``): up to 10 corrections with
 the adaptive gain (``backtrack``); the dotted line in (a) is the 1 px goal.

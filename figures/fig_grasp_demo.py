@@ -1,14 +1,14 @@
 """Grasp demo (mechanics): move to the cylinder, orient the fingers, close, lift.
 
-This is the *scripted* half of the seed's grasp task, not yet the learned one
-(docs/robot_learning.md, "Gripper orientation"): the cylinder's position is read
+This is the *scripted* half of the seed's grasp task; the learned one is
+``figures/fig_grasp_learned.py`` (docs/robot_learning.md, "Learned grasp").  Here the
+cylinder's position is read
 from the simulation's ground truth, the approach's joint angles come from inverse
 kinematics on a kinematic copy of the model (the roll that puts the finger-closing
 axis horizontal, across the vertical cylinder, is part of that IK), and a joint
 servo on the encoders sets them through the muscle pressures (as
 robot.controllers.dls).  The 5-DoF variable-compliance preset is used: with the
-shoulder pitch held (3-/4-DoF presets) the cylinder is out of reach.  Still to do:
-seeing the cylinder in the cameras and learning the approach and the roll.
+shoulder pitch held (3-/4-DoF presets) the cylinder is out of reach.
 
     python figures/fig_grasp_demo.py   # -> figures/output/grasp_demo.png, grasp_demo.json
 """
@@ -27,22 +27,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from robot.arm import SoftArm  # noqa: E402
-from robot.scene import DOF_NAMES, joint_muscles  # noqa: E402
+from robot.controllers.grasp import JointServo  # noqa: E402
 
 PRESET = ROOT / "scenes" / "softarm.toml"
 GRASP_OFFSET = 0.09  # grasp centre between the fingers, along the gripper axis (m)
-
-
-def _servo_gains(arm: SoftArm) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    pairs = joint_muscles(arm.preset)
-    k, qn, mean = [], [], []
-    for n in DOF_NAMES:
-        c0, c1 = pairs[n].muscle.linear_coefficients()
-        p = arm.preset["joints"][n]["mean_pressure"]
-        k.append(2.0 * p * c1 * pairs[n].sprocket_radius / c0)
-        qn.append(pairs[n].neutral_angle)
-        mean.append(p)
-    return np.array(k), np.array(qn), np.array(mean)
 
 
 def grasp_ik(arm: SoftArm, centre: np.ndarray, q0: np.ndarray) -> tuple[np.ndarray, float]:
@@ -74,17 +62,12 @@ def grasp_ik(arm: SoftArm, centre: np.ndarray, q0: np.ndarray) -> tuple[np.ndarr
 
 
 def servo(arm: SoftArm, q_star: np.ndarray, n: int = 10, settle: float = 3.0) -> np.ndarray:
-    """Set all five joints to ``q_star`` through the pressures (integrating joint servo)."""
-    k, qn, mean = _servo_gains(arm)
-    # Continue from the last command (it holds gravity's offset) if there is one.
-    last = getattr(arm, "_grasp_servo_dp", None)
-    dp = (q_star - qn) * k if last is None else last + k * (q_star - arm.all_joint_angles())
-    for _ in range(n):
-        sent = arm.command(mean, dp)
-        arm.settle(settle, 1e-3)
-        arm._grasp_servo_dp = sent[:, 0] - sent[:, 1]
-        dp = arm._grasp_servo_dp + k * (q_star - arm.all_joint_angles())
-    return arm.all_joint_angles()
+    """Set all five joints to ``q_star`` through the pressures (integrating joint servo on the
+    encoders, :class:`robot.controllers.grasp.JointServo`; one per arm, so that it continues
+    from its last command, which holds gravity's offset)."""
+    if getattr(arm, "_grasp_servo", None) is None:
+        arm._grasp_servo = JointServo(arm)
+    return arm._grasp_servo.move(q_star, n=n, settle=settle)
 
 
 def cylinder_position(arm: SoftArm) -> np.ndarray:

@@ -42,6 +42,11 @@ from .scene import (DEFAULT_PRESET, DOF_NAMES, actuator_names, creep_shares, joi
                     load_preset, muscle_names)
 
 
+def _aging_rng(seed: int | None) -> np.random.Generator:
+    """The stream of the muscles' ageing rates: separate from the drift's wander."""
+    return np.random.default_rng(None if seed is None else [int(seed), 0xA6E])
+
+
 class CommandError(CortexsimError, ValueError):
     """A pressure command has the wrong length or is not finite."""
 
@@ -76,7 +81,8 @@ class SoftArm:
         self._apply_preset()
         self.drift = GainDrift(len(self._tendon_ids), p["drift"]["stationary_std"],
                                p["drift"]["time_constant"], p["drift"]["update_period"],
-                               p["drift"]["enabled"])
+                               p["drift"]["enabled"], aging_rate=p["drift"].get("aging_rate", 0.0),
+                               aging_spread=p["drift"].get("aging_spread", 0.5))
         h = p["hysteresis"]
         self.hysteresis = MaxwellSlip(len(DOF_NAMES), h["elements"], h["presliding_range"], h["enabled"])
         self._external_torque = np.zeros(len(DOF_NAMES))
@@ -164,14 +170,15 @@ class SoftArm:
     def reset(self, seed: int | None = 0) -> None:
         """Back to the neutral pose with the preset's initial pressures, at rest.
 
-        ``seed`` seeds the drift's random walk; the same seed and commands give
-        bit-identical trajectories.
+        ``seed`` seeds the drift's random walk (and, in a separate stream, the
+        muscles' ageing rates); the same seed and commands give bit-identical
+        trajectories.
         """
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         if self._finger_joints is not None:
             m.qpos_spring[self._finger_qpos] = self._finger_rest
-        self.drift.reset(np.random.default_rng(seed))
+        self.drift.reset(np.random.default_rng(seed), _aging_rng(seed))
         self._external_torque[:] = 0.0
         for k, name in enumerate(DOF_NAMES):
             d.qpos[self._qpos_adr[k]] = self._pairs[name].neutral_angle
@@ -188,7 +195,7 @@ class SoftArm:
         self._update_muscles()
         self.settle(max_time=5.0, tolerance=1e-3)
         d.time = 0.0
-        self.drift.reset(np.random.default_rng(seed))
+        self.drift.reset(np.random.default_rng(seed), _aging_rng(seed))
 
     def _set_pressures(self, mean: np.ndarray, diff: np.ndarray) -> np.ndarray:
         low, high = self.pressure_range
@@ -270,6 +277,10 @@ class SoftArm:
             self.drift.advance(d.time)
             self._update_muscles()
             mujoco.mj_step(m, d)
+        # mj_step leaves positions, tendon lengths and sensors at the state *before* its
+        # integration; recompute them (the state itself is unchanged) so that what is
+        # read or rendered now, and what :meth:`get_state` captures, is the current pose.
+        mujoco.mj_forward(m, d)
 
     def settle(self, max_time: float = 10.0, tolerance: float = 1e-3) -> SettleResult:
         """Step until the gripper stops moving, at most ``max_time`` simulated seconds.
@@ -291,6 +302,56 @@ class SoftArm:
             if calm >= 2:
                 return SettleResult(True, self.data.time - start)
         return SettleResult(False, self.data.time - start)
+
+    # ------------------------------------------------------------ world state
+    def get_state(self) -> dict[str, np.ndarray]:
+        """The whole physical state, to continue this arm exactly (:meth:`set_state`).
+
+        MuJoCo's integration state (time, ``qpos``, ``qvel``, ``act`` -- the valve lag
+        and the creep --, controls, applied forces, the solver's warm start), the
+        finger servo references, the actuator gains of the current step, the
+        Maxwell-slip sliders (hysteresis), the external torques and the drift
+        (gains, ageing rates, update schedule and its random generator).  Arrays
+        only (the generator's state as a JSON string), so it fits an ``.npz``.
+        """
+        import json
+
+        m, d = self.model, self.data
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        physics = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, physics, spec)
+        return {"physics": physics, "qpos_spring": m.qpos_spring.copy(),
+                "gain": m.actuator_gainprm[:, 0].copy(), "hysteresis": self.hysteresis.z.copy(),
+                "external_torque": self._external_torque.copy(),
+                "drift": np.array(json.dumps(self.drift.get_state()))}
+
+    def set_state(self, state: dict[str, np.ndarray]) -> None:
+        """Continue from a state of :meth:`get_state` taken on an arm of the same preset.
+
+        The derived quantities (positions, tendon lengths) are recomputed from the
+        state, as :meth:`step` leaves them, so a state captured after ``step`` or
+        ``settle`` continues bit-identically.
+        """
+        import json
+
+        m, d = self.model, self.data
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        physics = np.asarray(state["physics"], np.float64)
+        if physics.shape != (mujoco.mj_stateSize(m, spec),):
+            raise ConfigError("state.physics", f"has {physics.size} values; this arm's model needs "
+                                               f"{mujoco.mj_stateSize(m, spec)} (another scene or preset?)")
+        for key, target in (("qpos_spring", m.qpos_spring), ("gain", m.actuator_gainprm[:, 0]),
+                            ("hysteresis", self.hysteresis.z), ("external_torque", self._external_torque)):
+            if np.shape(state[key]) != target.shape:
+                raise ConfigError(f"state.{key}", f"shape {np.shape(state[key])} does not fit this arm "
+                                                  f"({target.shape})")
+        mujoco.mj_setState(m, d, physics, spec)
+        m.qpos_spring[:] = state["qpos_spring"]
+        m.actuator_gainprm[:, 0] = state["gain"]
+        self.hysteresis.z[:] = state["hysteresis"]
+        self._external_torque[:] = state["external_torque"]
+        self.drift.set_state(json.loads(str(state["drift"])))
+        mujoco.mj_forward(m, d)
 
     # ---------------------------------------------------------------- gripper
     #: Finger servo references (m per finger, positive = opening; 0 = the 44 mm gap).

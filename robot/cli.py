@@ -41,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--steps", type=int, default=None, help="learning trials (default: the preset's n_steps)")
     train.add_argument("--seed", type=int, default=0, help="seed of targets, exploration, initial map and drift")
     train.add_argument("--out", default=None, help="run directory (default: runs/robot_<kind>_s<seed>)")
-    train.add_argument("--resume", metavar="DIR", default=None, help="continue the run in DIR from its checkpoint")
+    train.add_argument("--resume", metavar="DIR", default=None, help="continue the run in DIR from its checkpoint (controller and arm state: the same result as an uninterrupted run)")
     train.add_argument("--checkpoint-every", type=int, default=50, help="trials between checkpoints")
     train.set_defaults(func=run_train)
 

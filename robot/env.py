@@ -74,5 +74,15 @@ class SoftArmEnv:
                 "settle_time": result.time}
         return self._observe(), 0.0, False, self._steps >= self.max_steps, info
 
+    def get_state(self) -> dict[str, np.ndarray]:
+        """The arm's whole physical state (:meth:`robot.arm.SoftArm.get_state`) and the step count."""
+        return {**self.arm.get_state(), "env_steps": np.array(self._steps)}
+
+    def set_state(self, state: dict[str, np.ndarray]) -> None:
+        """Continue from :meth:`get_state` (bit-identically on the same preset and backend)."""
+        state = dict(state)
+        self._steps = int(state.pop("env_steps", 0))
+        self.arm.set_state(state)
+
     def close(self) -> None:
         self.arm.close()

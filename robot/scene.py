@@ -111,6 +111,10 @@ SCHEMA: dict[str, Any] = {
         "time_constant": Field(float, check=positive, describe="> 0 seconds",
                                doc="correlation time of the gain random walk"),
         "update_period": Field(float, default=0.1, check=positive, describe="> 0 seconds"),
+        "aging_rate": Field(float, default=0.0, check=lambda x: 0 <= x <= 10, describe="in [0, 10] per hour",
+                            doc="mean relative gain lost per hour of simulated time (rubber fatigue; 0: off)"),
+        "aging_spread": Field(float, default=0.5, check=lambda x: 0 <= x <= 2, describe="in [0, 2]",
+                              doc="relative spread of the muscles' ageing rates"),
     },
     "encoders": {
         "counts_per_revolution": Field(int, default=0, check=lambda n: n >= 0, describe=">= 0",

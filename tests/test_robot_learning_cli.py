@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from cortexsim.io import load_npz
@@ -44,8 +45,14 @@ def test_train_checkpoint_resume_and_evaluate_json(preset, tmp_path, capsys):
     _, meta = load_npz(run / "checkpoint.npz")
     assert meta["trials_done"] == 2 and meta["kind"] == "trn"
     assert main(["train", "--resume", str(run), "--steps", "4"]) == 0
-    _, meta = load_npz(run / "controller.npz")
+    resumed, meta = load_npz(run / "controller.npz")
     assert meta["trials_done"] == 4 and len(meta["trial_errors_px"]) == 4 and meta["steps"] == 4
+    # The checkpoint carried the arm's state: the same as 4 trials in one go.
+    assert main(["train", str(preset), "--steps", "4", "--out", str(tmp_path / "through")]) == 0
+    through, meta_through = load_npz(tmp_path / "through" / "controller.npz")
+    assert meta_through["trial_errors_px"] == meta["trial_errors_px"]
+    assert sorted(through) == sorted(resumed)
+    assert all(np.array_equal(through[k], resumed[k]) for k in through)
     capsys.readouterr()
     assert main(["evaluate", str(run / "controller.npz"), "--targets", "2", "--seed", "3", "--json"]) == 0
     result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])

@@ -21,6 +21,20 @@ rank (neural gas) or its distance in the competitive-Hebbian graph, and
 for an observed pair ``(x0, y0)`` (output ``y0`` produced input ``x0``) and an
 observed displacement ``(dx, dy)``.  With exact displacements of a linear
 plant ``x = B y + c`` the second rule converges to ``B^{-1}``.
+
+Optionally (``aux_dim = E > 0``) each unit holds a further 1-D output, e.g. the
+gripper roll for grasping (Sarkar & Schulten 1995), a linear function of ``E``
+extra features ``e`` that do not take part in choosing the winner (e.g. the seen
+orientation of the object):
+
+    r(x, e) = r_s + c_s . z_s,   z_s = (e, (x - w_s) / sigma_r),
+
+(the offset term only with ``aux_offset_scale = sigma_r > 0``; it lets the output
+vary across a unit's Voronoi cell), learned by the normalised Widrow-Hoff rule with
+the same cooperation weights ``h_k`` as the other outputs (and its own rate
+``eps_r(t)``), for an observed pair (z0, r0):
+
+    (r_k, c_k) <- (r_k, c_k) + eps_r(t) h_k (r0 - r_k - c_k . z0_k) (1, z0_k) / (1 + |z0_k|^2).
 """
 
 from __future__ import annotations
@@ -56,6 +70,11 @@ class LocalLinearMap:
     theta_epsilon, jacobian_epsilon : eps_theta and eps_A of the Widrow-Hoff rules.
     n_steps : t_max of all schedules (learning steps); past it the final values hold.
     lifetime : edge lifetime of the graph (``cooperation="graph"`` only).
+    aux_dim : E, the number of extra features of the further 1-D output per unit
+        (0: no such output).
+    aux_epsilon : eps_r, its learning rate (number or (initial, final) pair).
+    aux_offset_scale : sigma_r > 0 adds the input offset (x - w_s) / sigma_r to the further
+        output's inputs (0: the further output depends on x only through the winner).
     random_state, arch : seed and Taichi backend of the neural gas.
     """
 
@@ -67,23 +86,35 @@ class LocalLinearMap:
                  theta_epsilon: float | Sequence[float] = (0.8, 0.3),
                  jacobian_epsilon: float | Sequence[float] = (0.8, 0.3),
                  n_steps: int = 1000, lifetime: float | Sequence[float] = (20.0, 100.0),
-                 random_state: int | None = 0, arch: str | None = None):
+                 random_state: int | None = 0, arch: str | None = None, aux_dim: int = 0,
+                 aux_epsilon: float | Sequence[float] = (0.5, 0.05), aux_offset_scale: float = 0.0):
         if cooperation not in COOPERATION:
             raise ConfigError("cooperation", f"must be one of {', '.join(COOPERATION)}, got {cooperation!r}")
         for name, v in (("n_units", n_units), ("in_dim", in_dim), ("out_dim", out_dim), ("n_steps", n_steps)):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
                 raise ConfigError(name, f"must be an integer >= 1, got {v!r}")
+        if isinstance(aux_dim, bool) or not isinstance(aux_dim, (int, np.integer)) or aux_dim < 0:
+            raise ConfigError("aux_dim", f"must be an integer >= 0, got {aux_dim!r}")
         self.n_units, self.in_dim, self.out_dim = int(n_units), int(in_dim), int(out_dim)
+        self.aux_dim = int(aux_dim)
+        if not (isinstance(aux_offset_scale, (int, float)) and np.isfinite(aux_offset_scale)
+                and aux_offset_scale >= 0):
+            raise ConfigError("aux_offset_scale", f"must be a number >= 0, got {aux_offset_scale!r}")
+        self.aux_offset_scale = float(aux_offset_scale)
+        # Inputs of the further output: the E features, then (if sigma_r > 0) the D offsets.
+        self._aux_width = self.aux_dim + (self.in_dim if self.aux_offset_scale > 0 else 0)
         self.cooperation = cooperation
         self.n_steps = int(n_steps)
         self.random_state = random_state
         self.params = {"lam": lam, "epsilon": epsilon, "coop_range": coop_range,
                        "theta_epsilon": theta_epsilon, "jacobian_epsilon": jacobian_epsilon,
-                       "lifetime": lifetime}
+                       "lifetime": lifetime, "aux_epsilon": aux_epsilon}
         self.coop_schedule = ExponentialSchedule.from_value(coop_range, n_steps, "coop_range")
         self.theta_schedule = ExponentialSchedule.from_value(theta_epsilon, n_steps, "theta_epsilon")
         self.jacobian_schedule = ExponentialSchedule.from_value(jacobian_epsilon, n_steps, "jacobian_epsilon")
-        for s, name in ((self.theta_schedule, "theta_epsilon"), (self.jacobian_schedule, "jacobian_epsilon")):
+        self.aux_schedule = ExponentialSchedule.from_value(aux_epsilon, n_steps, "aux_epsilon")
+        for s, name in ((self.theta_schedule, "theta_epsilon"), (self.jacobian_schedule, "jacobian_epsilon"),
+                        (self.aux_schedule, "aux_epsilon")):
             if max(s.initial, s.final) > 1:
                 raise ConfigError(name, f"learning rates must be in (0, 1], got {self.params[name]!r}")
         if cooperation == "graph":
@@ -95,11 +126,15 @@ class LocalLinearMap:
                                  random_state=random_state, arch=arch)
         self.theta: np.ndarray | None = None      # (N, M)
         self.jacobian: np.ndarray | None = None   # (N, M, D)
+        self.aux_theta: np.ndarray | None = None  # (N,)   r_s  (aux_dim > 0 only)
+        self.aux_grad: np.ndarray | None = None   # (N, E [+ D]) c_s
         self.t_ = 0
 
     # ------------------------------------------------------------------ setup
-    def initialize(self, centers: np.ndarray, theta: np.ndarray, jacobian: np.ndarray) -> "LocalLinearMap":
-        """Set the initial entries: prototypes (N, D), outputs (N, M) or (M,), Jacobians (N, M, D) or (M, D)."""
+    def initialize(self, centers: np.ndarray, theta: np.ndarray, jacobian: np.ndarray,
+                   aux: float | np.ndarray = 0.0) -> "LocalLinearMap":
+        """Set the initial entries: prototypes (N, D), outputs (N, M) or (M,), Jacobians (N, M, D) or
+        (M, D), and (``aux_dim > 0``) the further output r_s, (N,) or a number (its gradients c_s start at 0)."""
         c = np.asarray(centers, np.float64)
         if c.shape != (self.n_units, self.in_dim):
             raise ConfigError("centers", f"must have shape {(self.n_units, self.in_dim)}, got {c.shape}")
@@ -111,6 +146,11 @@ class LocalLinearMap:
         seed = 0 if self.random_state is None else int(self.random_state)
         self.gas.set_state({"weights": c, "t": 0, "seed": seed, "periods": np.zeros(self.in_dim)})
         self.theta, self.jacobian, self.t_ = th, jac, 0
+        if self.aux_dim:
+            r = np.broadcast_to(np.asarray(aux, np.float64), (self.n_units,)).copy()
+            if not np.all(np.isfinite(r)):
+                raise ConfigError("initialize", "initial entries must be finite")
+            self.aux_theta, self.aux_grad = r, np.zeros((self.n_units, self._aux_width))
         self._centers = self.gas.cluster_centers_.astype(np.float64)
         return self
 
@@ -141,6 +181,30 @@ class LocalLinearMap:
         x = np.asarray(x, np.float64)
         local = self.theta[idx] + np.einsum("kmd,kd->km", self.jacobian[idx], x - self._centers[idx])
         return local.mean(axis=0)
+
+    def _aux_features(self, features: np.ndarray) -> np.ndarray:
+        if not self.aux_dim:
+            raise ConfigError("aux_dim", "this map has no further output (aux_dim = 0)")
+        e = np.asarray(features, np.float64)
+        if e.shape != (self.aux_dim,):
+            raise ConfigError("features", f"need {self.aux_dim} extra features, got shape {e.shape}")
+        return e
+
+    def _aux_inputs(self, idx: np.ndarray, x: np.ndarray, e: np.ndarray) -> np.ndarray:
+        """z_k = (e, (x - w_k) / sigma_r) for the units idx, (K, E [+ D])."""
+        z = np.broadcast_to(e, (len(idx), self.aux_dim))
+        if self.aux_offset_scale > 0:
+            z = np.concatenate([z, (np.asarray(x, np.float64) - self._centers[idx]) / self.aux_offset_scale],
+                               axis=1)
+        return z
+
+    def predict_aux(self, x: np.ndarray, features: np.ndarray, n_average: int = 1) -> float:
+        """The further output ``r_s + c_s . z_s`` of the winner for input x (or the mean over the
+        ``n_average`` nearest units); ``features`` e do not take part in choosing them."""
+        e = self._aux_features(features)
+        idx = self.nearest(x, n_average)
+        z = self._aux_inputs(idx, x, e)
+        return float(np.mean(self.aux_theta[idx] + np.einsum("ke,ke->k", self.aux_grad[idx], z)))
 
     def local_jacobian(self, x: np.ndarray, n_average: int = 1) -> np.ndarray:
         """``A_s`` of the winner (or the mean over the ``n_average`` nearest), (M, D)."""
@@ -186,7 +250,8 @@ class LocalLinearMap:
 
     def learn(self, x: np.ndarray, x0: np.ndarray | None = None, y0: np.ndarray | None = None,
               dx: np.ndarray | None = None, dy: np.ndarray | None = None, adapt: bool = True,
-              advance: bool = True, coop_range: float | None = None, rate_floor: float = 0.0) -> np.ndarray:
+              advance: bool = True, coop_range: float | None = None, rate_floor: float = 0.0,
+              aux_features: np.ndarray | None = None, aux_target: float | None = None) -> np.ndarray:
         """One learning step for stimulus x (it picks the winner and the neighbourhood).
 
         ``(x0, y0)``: an observed input/output pair (output y0 led to input x0),
@@ -198,6 +263,8 @@ class LocalLinearMap:
         ``coop_range``: use this lambda_c instead of the schedule's (e.g. a fixed
         range for continued learning after training, when a drift moves all units alike).
         ``rate_floor``: eps_theta and eps_A are at least this (continued learning).
+        ``(aux_features, aux_target)``: an observed pair (features e0, further output r0)
+        for the further 1-D output (``aux_dim > 0``), learned with the same weights h.
         Returns the cooperation weights h used.
         """
         self._check_ready()
@@ -220,6 +287,16 @@ class LocalLinearMap:
             if np.all(np.isfinite(x0)) and np.all(np.isfinite(y0)):
                 pred = self.theta[k] + np.einsum("kmd,kd->km", self.jacobian[k], x0 - self._centers[k])
                 self.theta[k] += (eps_t * hk)[:, None] * (y0 - pred)
+        if aux_features is not None and aux_target is not None:
+            e0, r0 = self._aux_features(aux_features), float(aux_target)
+            xa = x if x0 is None else np.asarray(x0, np.float64)
+            if np.all(np.isfinite(e0)) and np.isfinite(r0) and np.all(np.isfinite(xa)):
+                eps_r = max(float(self.aux_schedule.values(t, t + 1)[0]), rate_floor)
+                z = self._aux_inputs(k, xa, e0)                                   # (K, E [+ D])
+                err = r0 - self.aux_theta[k] - np.einsum("ke,ke->k", self.aux_grad[k], z)
+                step = eps_r * hk * err / (1.0 + np.einsum("ke,ke->k", z, z))
+                self.aux_theta[k] += step
+                self.aux_grad[k] += step[:, None] * z
         if adapt:
             self.adapt_prototypes(x)
         if advance:
@@ -235,6 +312,8 @@ class LocalLinearMap:
                  "gas_weights": gas["weights"], "gas_t": int(gas["t"]), "gas_seed": int(gas["seed"])}
         if "edge_age" in gas:
             state["gas_edge_age"] = gas["edge_age"]
+        if self.aux_dim:
+            state["aux_theta"], state["aux_grad"] = self.aux_theta.copy(), self.aux_grad.copy()
         return state
 
     def set_state(self, state: dict[str, Any]) -> None:
@@ -248,9 +327,19 @@ class LocalLinearMap:
         if "gas_edge_age" in state:
             gas["edge_age"] = np.asarray(state["gas_edge_age"])
         self.gas.set_state(gas)
+        if self.aux_dim:
+            if "aux_theta" not in state or "aux_grad" not in state:
+                raise ConfigError("state", f"this map has aux_dim={self.aux_dim} but the state has no "
+                                           "aux_theta/aux_grad")
+            r = np.asarray(state["aux_theta"], np.float64)
+            c = np.asarray(state["aux_grad"], np.float64)
+            if r.shape != (self.n_units,) or c.shape != (self.n_units, self._aux_width):
+                raise ConfigError("state", f"aux shapes {r.shape}/{c.shape} do not fit N={self.n_units}, "
+                                           f"E={self.aux_dim} (+D offsets if aux_offset_scale > 0)")
+            self.aux_theta, self.aux_grad = r.copy(), c.copy()
         self.theta, self.jacobian, self.t_ = th.copy(), jac.copy(), int(state["t"])
         self._centers = self.gas.cluster_centers_.astype(np.float64)
 
     def __repr__(self) -> str:
         return (f"LocalLinearMap(n_units={self.n_units}, in_dim={self.in_dim}, out_dim={self.out_dim}, "
-                f"cooperation={self.cooperation!r})")
+                f"cooperation={self.cooperation!r}, aux_dim={self.aux_dim})")

@@ -1,8 +1,9 @@
 """Controller presets (``scenes/robot_*.toml``): the arm, the workspace and the controller.
 
-Sections: ``arm`` (which SoftArm preset, and switches for its hysteresis,
-drift and creep), ``workspace`` (the pressure box that bounds both the
-targets and the commands; the movement protocol), ``controller`` (its kind
+Sections: ``arm`` (which SoftArm preset, switches for its hysteresis,
+drift and creep, and the muscles' slow ageing, off by default),
+``workspace`` (the pressure box that bounds both the targets and the
+commands; the movement protocol), ``controller`` (its kind
 and parameters; one schema per kind).  Validated with
 :func:`cortexsim.config.validate`, so every error names its field.
 """
@@ -88,6 +89,12 @@ SCHEMA = {
         "hysteresis": Field(bool, default=True),
         "drift": Field(bool, default=True),
         "creep": Field(bool, default=True),
+        "aging_rate": Field(float, default=0.0, check=lambda x: 0 <= x <= 10, describe="in [0, 10] per hour",
+                            doc="slow monotone ageing of the muscles: mean relative gain lost per hour of "
+                                "simulated time (0: off; robot/drift.py)"),
+        "aging_spread": Field(float, default=0.5, check=lambda x: 0 <= x <= 2, describe="in [0, 2]",
+                              doc="relative spread of the muscles' ageing rates (agonist and antagonist "
+                                  "age differently, so the joints' equilibria move)"),
     },
     "workspace": {
         "pressure_low": Field(list, item_kind=float, length=(1, 5), doc="per driven DoF (bar)"),
@@ -117,6 +124,8 @@ def load_settings(path: str | Path | dict[str, Any]) -> dict[str, Any]:
     arm["hysteresis"]["enabled"] = out["arm"]["hysteresis"]
     arm["drift"]["enabled"] = out["arm"]["drift"]
     arm["pressure_dynamics"]["creep"] = out["arm"]["creep"]
+    arm["drift"]["aging_rate"] = out["arm"]["aging_rate"]
+    arm["drift"]["aging_spread"] = out["arm"]["aging_spread"]
     w = out["workspace"]
     n = len(arm["control"]["driven"])
     if len(w["pressure_low"]) != n or len(w["pressure_high"]) != n:

@@ -3,10 +3,16 @@
 A run directory holds ``checkpoint.npz`` (written atomically every
 ``checkpoint_every`` trials and on Ctrl-C) and, at the end, ``controller.npz``.
 The trial stream is seeded per trial (target ``k`` and the exploration noise
-of trial ``k`` depend only on the seed and ``k``), so a resumed run sees the
-same targets as an uninterrupted one.  The arm itself is not checkpointed: a
-resumed run continues on a freshly reset arm (its drift and hysteresis
-state start over), as after a restart of the real system.
+of trial ``k`` depend only on the seed and ``k``), and a checkpoint holds the
+whole world besides the controller: the arm's physical state (MuJoCo's
+integration state -- joint angles and velocities, valve lag and creep --, the
+hysteresis sliders, the drift's gains and random generator; see
+:meth:`robot.arm.SoftArm.get_state`) and the plant's movement count.  So a run
+interrupted and resumed gives the same controller, bit for bit, as one that
+ran through (same seed and backend).  What is written is always the state at
+the end of the last *completed* trial, also on Ctrl-C in the middle of a trial
+(that trial is redone on resume).  A checkpoint without a world (written
+before this format) resumes on a freshly reset arm.
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ from cortexsim.errors import CortexsimError
 from cortexsim.io import load_npz
 
 from . import build_controller, make_plant, make_targets
-from .store import load_controller, save_controller
+from .store import load_controller, load_world, save_state
 
 CHECKPOINT = "checkpoint.npz"
 FINAL = "controller.npz"
@@ -39,6 +45,7 @@ def train(settings: dict[str, Any] | None, steps: int | None, seed: int, out_dir
     out = Path(out_dir)
     ckpt = out / CHECKPOINT
     log: list[float] = []
+    world = None
     if resume:
         if not ckpt.is_file():
             raise CortexsimError(f"--resume: no {CHECKPOINT} in {out}")
@@ -46,24 +53,36 @@ def train(settings: dict[str, Any] | None, steps: int | None, seed: int, out_dir
         settings, seed = meta["settings"], int(meta["seed"])
         steps = int(meta["total_steps"]) if steps is None else steps
         done, log = int(meta["trials_done"]), list(meta.get("trial_errors_px", []))
+        world = load_world(ckpt)
     else:
         if settings is None or steps is None:
             raise CortexsimError("train: a controller preset and --steps are needed (or --resume DIR)")
         done = 0
     if steps < 0:
         raise CortexsimError(f"--steps must be >= 0, got {steps}")
-    plant = make_plant(settings, seed + done)
+    # Without a stored world (an old checkpoint) the arm restarts fresh, seeded by the progress.
+    plant = make_plant(settings, seed if world is not None or not resume else seed + done)
     generator = make_targets(settings)
     try:
         if resume:
             controller, _ = load_controller(ckpt, plant=plant)
+            if world is not None:
+                plant.arm.set_state(world)
+                plant.n_moves = int(meta.get("plant_moves", plant.n_moves))
         else:
             controller = build_controller(settings, seed, plant, generator)
 
-        def checkpoint(path: Path) -> None:
-            save_controller(path, controller, settings, seed,
-                            {"trials_done": done, "total_steps": steps, "trial_errors_px": log})
+        def snapshot() -> dict[str, Any]:
+            """Everything a checkpoint holds, taken at the end of a completed trial."""
+            return {"state": controller.get_state(), "steps": controller.steps, "world": plant.arm.get_state(),
+                    "extra": {"trials_done": done, "total_steps": steps, "trial_errors_px": list(log),
+                              "plant_moves": plant.n_moves}}
 
+        def write(path: Path, snap: dict[str, Any]) -> None:
+            save_state(path, controller.kind, snap["state"], snap["steps"], settings, seed, snap["extra"],
+                       snap["world"])
+
+        last = snapshot()
         try:
             while done < steps:
                 target_rng, explore_rng = trial_rngs(seed, done)
@@ -71,16 +90,17 @@ def train(settings: dict[str, Any] | None, steps: int | None, seed: int, out_dir
                 reach = controller.train_trial(plant, target_px, explore_rng)
                 log.append(reach.final_error_px)
                 done += 1
+                last = snapshot()
                 if progress is not None:
                     progress(done, steps, reach.final_error_px)
                 if done % checkpoint_every == 0:
-                    checkpoint(ckpt)
+                    write(ckpt, last)
         except KeyboardInterrupt:
-            checkpoint(ckpt)
+            write(ckpt, last)
             raise
-        checkpoint(ckpt)
+        write(ckpt, last)
         final = out / FINAL
-        checkpoint(final)
+        write(final, last)
         return final
     finally:
         plant.close()
