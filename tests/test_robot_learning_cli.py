@@ -9,33 +9,13 @@ import pytest
 
 from cortexsim.io import load_npz
 from robot.cli import main
-
-TINY = """
-[arm]
-preset = "{scenes}/softarm_3dof.toml"
-[workspace]
-pressure_low = [-1.0, -1.0, -1.0]
-pressure_high = [1.0, 1.0, 1.0]
-settle_time = 1.5
-[controller]
-kind = "trn"
-n_units = 10
-n_steps = 6
-lam = [3.0, 0.5]
-epsilon = [0.3, 0.05]
-coop_range = [4.0, 0.5]
-theta_epsilon = [0.7, 0.3]
-jacobian_epsilon = [0.7, 0.3]
-explore = [0.3, 0.1]
-n_corrections = 1
-"""
+from robot_tiny import write_tiny_preset
 
 
 @pytest.fixture
 def preset(tmp_path):
-    from robot.scene import SCENES_DIR
     p = tmp_path / "tiny.toml"
-    p.write_text(TINY.format(scenes=SCENES_DIR))
+    write_tiny_preset(p, n_units=10, n_steps=6, settle_time=1.5)
     return p
 
 

@@ -10,35 +10,15 @@ from robot.arm import SoftArm
 from robot.controllers import load_settings
 from robot.controllers.plant import ArmPlant
 from robot.controllers.training import train
-
-TINY = """
-[arm]
-preset = "{scenes}/softarm_3dof.toml"
-[workspace]
-pressure_low = [-1.0, -1.0, -1.0]
-pressure_high = [1.0, 1.0, 1.0]
-settle_time = 1.0
-[controller]
-kind = "trn"
-n_units = 8
-n_steps = 4
-lam = [3.0, 0.5]
-epsilon = [0.3, 0.05]
-coop_range = [4.0, 0.5]
-theta_epsilon = [0.7, 0.3]
-jacobian_epsilon = [0.7, 0.3]
-explore = [0.3, 0.1]
-n_corrections = 1
-"""
+from robot_tiny import write_tiny_preset
 
 STEPS = 4
 
 
 @pytest.fixture(scope="module")
 def settings(tmp_path_factory):
-    from robot.scene import SCENES_DIR
     p = tmp_path_factory.mktemp("preset") / "tiny.toml"
-    p.write_text(TINY.format(scenes=SCENES_DIR))
+    write_tiny_preset(p, n_units=8, n_steps=4, settle_time=1.0)
     s = load_settings(p)
     # A drift fast enough to matter within a few trials, with ageing: its state must carry over too.
     s["arm_preset"]["drift"].update(stationary_std=0.1, time_constant=5.0, aging_rate=2.0)
