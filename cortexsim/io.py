@@ -51,6 +51,18 @@ def atomic_write_text(path: str | Path, text: str) -> Path:
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
+def atomic_savefig(fig: Any, path: str | Path, **savefig_kwargs: Any) -> Path:
+    """Save a matplotlib figure atomically (rendered in memory, then written and renamed);
+    the format follows the path's suffix unless ``format`` is given."""
+    import io as _io
+
+    p = Path(path)
+    buf = _io.BytesIO()
+    savefig_kwargs.setdefault("format", p.suffix.lstrip(".") or "png")
+    fig.savefig(buf, **savefig_kwargs)
+    return atomic_write_bytes(p, buf.getvalue())
+
+
 def _jsonable(obj: Any) -> Any:
     if isinstance(obj, np.generic):
         return obj.item()

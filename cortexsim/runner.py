@@ -289,10 +289,8 @@ def _write_map_png(run_dir: Path, weights: np.ndarray, cfg: dict[str, Any], meta
         ax.clear()
         plot_orientation_ocularity(phi, q=q, od=od_map, ax=ax, periodic=periodic, pinwheels=False,
                                    title=f"{title}\n(pinwheels not drawn: {exc})")
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=120, bbox_inches="tight",
-                metadata={"Description": f"cortexsim {meta['versions']['cortexsim']} seed={meta['seed']} arch={meta['arch']}"})
-    plt.close(fig)
-    from .io import atomic_write_bytes
+    from .io import atomic_savefig
 
-    atomic_write_bytes(run_dir / "map.png", buf.getvalue())
+    atomic_savefig(fig, run_dir / "map.png", dpi=120, bbox_inches="tight",
+                   metadata={"Description": f"cortexsim {meta['versions']['cortexsim']} seed={meta['seed']} arch={meta['arch']}"})
+    plt.close(fig)

@@ -56,6 +56,8 @@ from typing import Any
 
 import numpy as np
 
+from cortexsim.io import atomic_savefig
+
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
@@ -410,10 +412,7 @@ def plot(results: dict[str, Any], path: Path) -> None:
     fig.suptitle("TRN controller under long drift: frozen map vs continued learning "
                  "(mean over seeds, band min..max)", fontsize=10)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(path)
+    atomic_savefig(fig, path, dpi=110)
 
 
 def plot_full(results: dict[str, Any], path: Path) -> None:
@@ -501,10 +500,7 @@ def plot_full(results: dict[str, Any], path: Path) -> None:
     fig.suptitle("TRN controller with the full Fig. 11 feedback under long drift:\nfrozen map vs continued "
                  "learning (mean over seeds, band min..max)", fontsize=10)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(path)
+    atomic_savefig(fig, path, dpi=110)
 
 
 def main() -> int:

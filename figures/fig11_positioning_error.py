@@ -37,6 +37,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cortexsim.io import atomic_savefig
+
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
@@ -222,10 +224,7 @@ def plot(results: dict, path: Path) -> None:
     fig.suptitle(f"Fig. 11 -- TRN + Jacobians on the simulated SoftArm (hysteresis, creep, drift on; "
                  f"{n} seed{'s' if n > 1 else ''}, {results['n_targets']} held-out targets)", fontsize=10)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(path)
+    atomic_savefig(fig, path, dpi=110)
 
 
 def main() -> int:

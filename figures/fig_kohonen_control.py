@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cortexsim.io import atomic_savefig
+
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
@@ -127,9 +129,7 @@ def plot(res: dict, path: Path) -> None:
     fig.suptitle(f"Kohonen sensory-motor control (seed eqs. [4]-[10]) on the simulated SoftArm, "
                  f"{res['n_targets']} held-out targets; workspace {ws:.0f} mm", fontsize=10)
     fig.tight_layout()
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(path)
+    atomic_savefig(fig, path, dpi=110)
 
 
 def main() -> int:

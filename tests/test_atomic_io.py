@@ -37,3 +37,19 @@ def test_a_failed_write_keeps_the_old_file(tmp_path):
         atomic_write_bytes(p, "not bytes")  # the write fails after the temporary exists
     assert p.read_text() == "old"
     assert [x.name for x in tmp_path.iterdir()] == ["a.txt"]
+
+
+def test_atomic_savefig_writes_a_png_and_no_temporary(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from cortexsim.io import atomic_savefig
+
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 0])
+    p = atomic_savefig(fig, tmp_path / "f.png", dpi=50)
+    plt.close(fig)
+    assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert [x.name for x in tmp_path.iterdir()] == ["f.png"]
