@@ -13,8 +13,7 @@ older than T(t).  An edge therefore ages only when one of its endpoints wins.
 The graph converges to the induced ("masked") Delaunay triangulation of the
 data manifold.
 
-Rank cut-off.  Only the K(t) nearest units are ranked (partial selection by
-insertion into a sorted buffer while scanning all N units), with
+Rank cut-off.  Only the K(t) nearest units are ranked, with
 
     K(t) = min(N, max(2, floor(lambda(t) * ln(1/tol)) + 1)),
 
@@ -29,6 +28,29 @@ age + 1 for an edge and 0 for none, so a zeroed matrix is the empty graph.
 Ageing the winner's edges scans its row, O(N) per step like the distance scan.
 
 Ties in distance keep the lower unit index first (numpy's stable argsort).
+
+Selection of the K nearest (serial mode), a hybrid chosen per step:
+
+* small K: insertion into a sorted buffer while scanning all N units.  About
+  K (1 + ln(N/K)) units enter it, each shifting ~K/2 entries, so the cost
+  grows like K^2 ln(N/K)/2 shifts on top of the O(N) scan.
+* large K: (1) all N distances into a scratch row, and the r-th nearest of
+  every 8th unit (r ~ K/8 + 2.5 sd + 2), an estimate p of the K-th distance
+  from above; (2) the units with d <= p (~1.75 K) compacted in index order
+  (if fewer than K, all N: rare, still exact); (3) a partial quicksort of
+  them by the key (distance, index), then one insertion sort over the
+  leading small ranges, which leaves the K smallest keys sorted.
+  The key order is numpy's stable order, so both paths select the same.
+
+The large-K path is taken when K^2 (1 + ln(N/K)) / 2 > 0.42 N, i.e. when the
+insertion shifts would cost more than the extra O(N) passes.  Measured on
+2 shared CPU cores (N = 1,000, D = 3, clustered data, us per step, insertion
+vs large-K path): K = 93 15.5 vs 6.2; K = 47 7.5 vs 4.1; K = 28 4.6 vs 3.3;
+K = 15 2.9 vs 2.7; K = 12 2.6 vs 2.6; K = 10 2.4 vs 2.5 (the distance scan
+alone: 1.9).  At N = 100,000, K = 93 both cost ~185, and the rule keeps the
+insertion there.  Tried and slower: a max-heap of K (14.3 at K = 93, 10 %
+slower at small K), a bucket (counting) sort of the candidates, quickselect
+followed by a full insertion sort (6.9 at K = 93).
 
 Per-step arrays (computed by the models from the schedules):
 ``pf`` (T, 3) float32: 1/lambda, eps, T (edge lifetime);
@@ -96,12 +118,17 @@ class NeuralGasKernel:
     """
 
     def __init__(self, n_units: int, dim: int, periods: tuple, mode: str, k_max: int,
-                 chl: bool, block: int, unroll: int = 8):
+                 chl: bool, block: int, unroll: int = 8, select: str = "auto"):
         from .geometry import make_wrap_diff, make_wrap_value
 
         N, D, KM = n_units, dim, k_max
         self.n_units, self.dim, self.periods, self.mode = N, D, periods, mode
         self.k_max, self.chl, self.unroll = KM, chl, unroll
+        # "auto": the hybrid of the module docstring; "insert" / "quick": one path
+        # for every K (tests compare them; benchmarks time them)
+        if select not in ("auto", "insert", "quick"):
+            raise ValueError(f"select must be auto, insert or quick, got {select!r}")
+        self.select = select
         # parallel mode: blocks of BS units each select their own K nearest
         BS = block
         NB = (N + BS - 1) // BS
@@ -160,6 +187,145 @@ class NeuralGasKernel:
                     tt = sd[0, K - 1]
             return nn, tt
 
+        @ti.func
+        def key_gt(da: ti.f32, ia: ti.i32, db: ti.f32, ib: ti.i32) -> ti.i32:
+            """(da, ia) after (db, ib) in the order by distance, then unit index."""
+            return ti.cast((da > db) | ((da == db) & (ia > ib)), ti.i32)
+
+        @ti.func
+        def swap(sd: ti.template(), si: ti.template(), a: ti.i32, b: ti.i32):
+            d = sd[0, a]
+            i = si[0, a]
+            sd[0, a] = sd[0, b]
+            si[0, a] = si[0, b]
+            sd[0, b] = d
+            si[0, b] = i
+
+        @ti.func
+        def select_insert(w: ti.template(), xv: ti.template(), sd: ti.template(), si: ti.template(),
+                          K: ti.i32) -> ti.i32:
+            """The K nearest by insertion while scanning (row 0 of sd/si); returns their count."""
+            n = 0
+            thr = ti.math.inf  # the K-th smallest distance so far: most units fail this test
+            # distances 8 units at a time (independent, so they overlap in the
+            # pipeline), then the rarely-passed threshold test for each
+            # (measured 5 % faster than one at a time)
+            for ii in range(N // 8):
+                dv = ti.Vector([dist2_reg(w, xv, ii * 8 + u) for u in ti.static(range(8))])
+                for u in ti.static(range(8)):
+                    n, thr = consider(sd, si, n, K, thr, dv[u], ii * 8 + u)
+            for i in range(N - N % 8, N):
+                n, thr = consider(sd, si, n, K, thr, dist2_reg(w, xv, i), i)
+            return n
+
+        @ti.func
+        def select_quick(w: ti.template(), xv: ti.template(), sd: ti.template(), si: ti.template(),
+                         K: ti.i32) -> ti.i32:
+            """The K nearest by threshold, compaction and partial quicksort (module docstring).
+
+            Scratch: sd row 1 all N distances; sd/si row 0 first the sample's
+            buffer, then the candidates and the result; si rows 1, 2 the
+            quicksort's stack of ranges (at most one per pivot, so <= N + 1).
+            """
+            # (1) distances, and the r-th nearest of units 0, 8, 16, ...: among the
+            # K nearest of all there are ~K/8 (sd ~sqrt(K/8)) of them, so with this
+            # margin at least K units lie within p except in ~1 % of the steps
+            r = K // 8 + ti.cast(2.5 * ti.sqrt(ti.cast(K, ti.f32) / 8.0), ti.i32) + 2
+            m = 0
+            p = ti.math.inf
+            for ii in range(N // 8):
+                dv = ti.Vector([dist2_reg(w, xv, ii * 8 + u) for u in ti.static(range(8))])
+                for u in ti.static(range(8)):
+                    sd[1, ii * 8 + u] = dv[u]
+                m, p = consider(sd, si, m, r, p, dv[0], ii * 8)
+            for i in range(N - N % 8, N):
+                sd[1, i] = dist2_reg(w, xv, i)
+            if m < r:  # fewer than r sampled units: no estimate
+                p = ti.math.inf
+            # (2) the candidates d <= p in index order.  Unconditional stores when
+            # many pass (a branch taken by ~1.75 K / N of the units mispredicts:
+            # 10 % slower at N = 1,000, K = 93), a branch when few do (N = 100,000)
+            c = 0
+            if 32 * K >= N:
+                for i in range(N):
+                    d = sd[1, i]
+                    sd[0, c] = d
+                    si[0, c] = i
+                    c += ti.cast(d <= p, ti.i32)
+            else:
+                for i in range(N):
+                    d = sd[1, i]
+                    if d <= p:
+                        sd[0, c] = d
+                        si[0, c] = i
+                        c += 1
+            if c < K:  # the estimate was too low: all units are candidates
+                for i in range(N):
+                    sd[0, i] = sd[1, i]
+                    si[0, i] = i
+                c = N
+            # (3) partial quicksort by (d, i) (iterative: no recursion in ti.func):
+            # ranges that start at or beyond K are dropped, ranges of <= 16 keys are
+            # left to the final insertion sort over [0, E), E covering every range
+            # that reaches below K; keys past E all follow those before it
+            E = K
+            top = 1
+            si[1, 0] = 0
+            si[2, 0] = c - 1
+            while top > 0:
+                top -= 1
+                lo = si[1, top]
+                hi = si[2, top]
+                if lo < K:
+                    if hi - lo < 16:
+                        E = ti.max(E, hi + 1)
+                    else:
+                        # median of three as the pivot, moved to hi
+                        mid = (lo + hi) // 2
+                        if key_gt(sd[0, lo], si[0, lo], sd[0, mid], si[0, mid]):
+                            swap(sd, si, lo, mid)
+                        if key_gt(sd[0, mid], si[0, mid], sd[0, hi], si[0, hi]):
+                            swap(sd, si, mid, hi)
+                            if key_gt(sd[0, lo], si[0, lo], sd[0, mid], si[0, mid]):
+                                swap(sd, si, lo, mid)
+                        swap(sd, si, mid, hi)
+                        pd = sd[0, hi]
+                        pix = si[0, hi]
+                        # Lomuto without a branch: [lo, st) < pivot <= [st, j]
+                        st = lo
+                        for j in range(lo, hi):
+                            td = sd[0, j]
+                            tix = si[0, j]
+                            sd[0, j] = sd[0, st]
+                            si[0, j] = si[0, st]
+                            sd[0, st] = td
+                            si[0, st] = tix
+                            st += key_gt(pd, pix, td, tix)
+                        swap(sd, si, st, hi)
+                        si[1, top] = st + 1  # the right part below the left: left first
+                        si[2, top] = hi
+                        top += 1
+                        si[1, top] = lo
+                        si[2, top] = st - 1
+                        top += 1
+            # no `break` (miscompiles inside the serial step loop on Vulkan): a flag
+            for j in range(1, ti.min(E, c)):
+                d = sd[0, j]
+                i = si[0, j]
+                q = j
+                moving = True
+                while moving:
+                    if key_gt(sd[0, q - 1], si[0, q - 1], d, i):
+                        sd[0, q] = sd[0, q - 1]
+                        si[0, q] = si[0, q - 1]
+                        q -= 1
+                        moving = q > 0
+                    else:
+                        moving = False
+                sd[0, q] = d
+                si[0, q] = i
+            return K
+
         @ti.kernel
         def train_serial(w: ti.types.ndarray(dtype=ti.f32, ndim=2),
                          x: ti.types.ndarray(dtype=ti.f32, ndim=2),
@@ -172,21 +338,22 @@ class NeuralGasKernel:
             ti.loop_config(serialize=True)
             for t in range(t0, t1):
                 K = pi[t, 0]
-                n = 0
-                thr = ti.math.inf  # the K-th smallest distance so far: most units fail this test
                 # the stimulus in registers: the buffer writes below would otherwise
                 # make the compiler reload x[t, :] for every unit (measured ~25 %)
                 xv = ti.Vector([x[t, k] for k in ti.static(range(D))])
-                # distances 8 units at a time (independent, so they overlap in the
-                # pipeline), then the rarely-passed threshold test for each
-                # (measured 5 % faster than one at a time; a max-heap selection was
-                # tried as well and was 10 % slower at these K)
-                for ii in range(N // 8):
-                    dv = ti.Vector([dist2_reg(w, xv, ii * 8 + u) for u in ti.static(range(8))])
-                    for u in ti.static(range(8)):
-                        n, thr = consider(sd, si, n, K, thr, dv[u], ii * 8 + u)
-                for i in range(N - N % 8, N):
-                    n, thr = consider(sd, si, n, K, thr, dist2_reg(w, xv, i), i)
+                n = 0
+                if ti.static(select == "insert"):
+                    n = select_insert(w, xv, sd, si, K)
+                elif ti.static(select == "quick"):
+                    n = select_quick(w, xv, sd, si, K)
+                else:
+                    # insertion costs ~K^2 (1 + ln(N/K)) / 2 shifts, the other path ~0.42 N
+                    # more than the scan (both measured, ~1 ns each; module docstring)
+                    kf = ti.cast(K, ti.f32)
+                    if kf * kf * (1.0 + ti.log(N / kf)) > 0.84 * N:
+                        n = select_quick(w, xv, sd, si, K)
+                    else:
+                        n = select_insert(w, xv, sd, si, K)
                 inv_lam = pf[t, 0]
                 eps = pf[t, 1]
                 for r in range(n):
@@ -261,7 +428,10 @@ class NeuralGasKernel:
     def _scratch(self):
         # Allocated per call, never cached: a re-initialised Taichi (another arch)
         # invalidates ndarrays, while this cached object outlives it.
-        rows = 1 if self.mode == "serial" else self.n_blocks + 1
+        if self.mode == "serial":  # rows of select_quick (the insertion uses row 0)
+            return (ti.ndarray(ti.f32, shape=(2, self.n_units)),
+                    ti.ndarray(ti.i32, shape=(3, self.n_units + 1)))
+        rows = self.n_blocks + 1
         return (ti.ndarray(ti.f32, shape=(rows, self.k_max)),
                 ti.ndarray(ti.i32, shape=(rows, self.k_max + 1)))
 
@@ -286,12 +456,14 @@ class NeuralGasKernel:
 
 @lru_cache(maxsize=64)
 def make_neural_gas_kernel(n_units: int, dim: int, periods: tuple, mode: str, k_max: int,
-                           chl: bool = False) -> NeuralGasKernel:
+                           chl: bool = False, select: str = "auto") -> NeuralGasKernel:
     """A cached :class:`NeuralGasKernel` for this structure (compiled on first use).
 
     ``k_max`` bounds K(t) (see :func:`max_ranks`); ``chl`` adds the competitive
     Hebbian rule.  In parallel mode each block holds at least 4 K_max units, so
-    the serial merge sees few candidates per block.
+    the serial merge sees few candidates per block.  ``select`` (serial mode):
+    ``"auto"`` the hybrid selection of the module docstring, ``"insert"`` or
+    ``"quick"`` one of its two paths for every K (for tests and timings).
     """
     if n_units < 1 or dim < 1:
         raise ValueError("n_units and dim must be >= 1")
@@ -300,7 +472,7 @@ def make_neural_gas_kernel(n_units: int, dim: int, periods: tuple, mode: str, k_
     if mode not in ("serial", "parallel"):
         raise ValueError(f"mode must be serial or parallel, got {mode!r}")
     block = max(64, 4 * k_max)
-    return NeuralGasKernel(n_units, dim, tuple(periods), mode, k_max, chl, block)
+    return NeuralGasKernel(n_units, dim, tuple(periods), mode, k_max, chl, block, select=select)
 
 
 # ----------------------------------------------------------------- batch NG
