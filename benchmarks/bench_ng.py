@@ -11,7 +11,7 @@
    by Lloyd iterations) vs k-means (random and k-means++ initialisation, and
    MiniBatchKMeans).
 
-    PYTHONPATH=. python benchmarks/bench_ng.py [--quick]
+    PYTHONPATH=. python benchmarks/bench_ng.py [--quick] [--schedules]
 """
 
 from __future__ import annotations
@@ -113,6 +113,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer steps (smoke run)")
     ap.add_argument("--repeats", type=int, default=3, help="time the best of this many runs (default 3)")
+    ap.add_argument("--schedules", action="store_true",
+                    help="also neural gas with other annealing schedules (+ Lloyd) on the 1993 data")
     args = ap.parse_args()
     arch = backend.ensure_init()
     print(f"arch: {arch}; times are the best of {args.repeats} runs at N = 1,000")
@@ -153,12 +155,24 @@ def main() -> None:
         qe.setdefault("k-means, random init", []).append(distortion(km.cluster_centers_.astype(np.float32), t2))
         km = KMeans(60, init="k-means++", n_init=1, random_state=seed).fit(x2)
         qe.setdefault("k-means++", []).append(distortion(km.cluster_centers_.astype(np.float32), t2))
+        km = KMeans(60, init="k-means++", n_init=10, random_state=seed).fit(x2)
+        qe.setdefault("k-means++ (10 restarts)", []).append(distortion(km.cluster_centers_.astype(np.float32), t2))
+        if args.schedules:
+            # Does a slower or wider annealing find a better basin than k-means++?
+            for lam0 in (10.0, 30.0):
+                for steps in (200_000, 1_000_000):
+                    for eps_f in (0.005, 0.0005):
+                        ng = NeuralGas(60, n_steps=steps, lam=(lam0, 0.01), epsilon=(0.5, eps_f),
+                                       random_state=seed, init="samples").fit(x2)
+                        km = KMeans(60, init=ng.cluster_centers_.astype(np.float64), n_init=1).fit(x2)
+                        qe.setdefault(f"NG lam {lam0:g}, {steps // 1000}k, eps_f {eps_f:g} + Lloyd", []).append(
+                            distortion(km.cluster_centers_.astype(np.float32), t2))
         mb = MiniBatchKMeans(60, n_init=1, random_state=seed).fit(x2)
         qe.setdefault("MiniBatchKMeans", []).append(distortion(mb.cluster_centers_.astype(np.float32), t2))
     print("\n15 separate clusters in 2-D, 60 units (Martinetz et al. 1993's setting), 5 seeds")
-    print(f"{'method':28s} {'mean distortion':>16s} {'worst':>9s}")
+    print(f"{'method':44s} {'mean distortion':>16s} {'worst':>9s}")
     for name, v in qe.items():
-        print(f"{name:28s} {np.mean(v):16.5f} {np.max(v):9.5f}")
+        print(f"{name:44s} {np.mean(v):16.5f} {np.max(v):9.5f}")
     del rows93
 
 
