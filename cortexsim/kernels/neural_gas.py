@@ -291,7 +291,8 @@ class NeuralGasKernel:
                         swap(sd, si, mid, hi)
                         pd = sd[0, hi]
                         pix = si[0, hi]
-                        # Lomuto without a branch: [lo, st) < pivot <= [st, j]
+                        # Lomuto without a branch: [lo, st) < pivot <= [st, j]; the swap is
+                        # written out because its key (td, tix) is compared right after
                         st = lo
                         for j in range(lo, hi):
                             td = sd[0, j]
