@@ -13,13 +13,24 @@ keep up, a frozen map should not.  Protocol, per seed ``s``:
 * modes (:data:`MODES`): the map frozen; continued learning at the schedules'
   final rates (eps_theta 0.3, eps_A 0.1; cooperation 3 ranks); continued
   learning with both rates floored at 0.3 (the earlier choice); final rates +
-  the shared output offset (eta 0.2);
+  the shared output offset (eta 0.2); the same but theta only (the Jacobians
+  are left as trained: ``continued_jacobians = false``);
 * drift conditions (:data:`CONDITIONS`): ``none`` -- the reference, no drift
   (frozen map only, dashed); ``ou`` -- the preset's Ornstein-Uhlenbeck
   gain wander made 2x stronger and 6x faster (std 0.06, 300 s: bounded,
   mean-reverting); ``aging`` -- the same plus the muscles' slow monotone ageing
   (``robot/drift.py``, accelerated: ``AGING_RATE`` of the gain per simulated hour,
-  spread 0.5 between muscles).
+  spread 0.5 between muscles); ``wear`` -- the wander plus a gentler ageing
+  (``WEAR_RATE``); ``slow`` -- the preset's own wander (std 0.03, 1800 s: within
+  one movement the gains hardly change) plus ``SLOW_AGING_RATE``, for runs of
+  ~480 movements (~80 simulated minutes).
+
+``--targets reachable`` draws each target when it is shown, with the drifting arm's
+current muscle gains (a point it can reach now; without drift the same targets), and
+stores the runs under ``<key>/t=reachable``, drawn in ``fig11_long_drift_reachable.png``;
+``nominal`` (the default) draws them on the fresh arm, so that a drift that tilts the arm
+puts some out of reach.  Several processes may run conditions or modes at once: each
+merges the JSON on disk before writing (under a lock).
 
 Output: ``figures/output/fig11_long_drift.png`` (errors against movements, mean of
 blocks of ``BLOCK`` movements over seeds, band = min..max over seeds) and ``.json``
@@ -42,6 +53,8 @@ used; the no-drift reference dashed):
         --seeds 0 1 2 --modes frozen "learning (final rates) + shared offset"
     python figures/fig11_long_drift.py --condition none --moves 240 --corrections preset \
         --seeds 0 1 2 --modes frozen
+    python figures/fig11_long_drift.py --condition slow --moves 480 --corrections preset \
+        --targets reachable --seeds 0 1 2 --modes frozen "learning theta only + shared offset"
 """
 
 from __future__ import annotations
@@ -81,38 +94,62 @@ WINDOW_MIN = (17.5, 35.0)
 DRIFT_STD, DRIFT_TIME = 0.06, 300.0
 # Ageing, accelerated like the wander: mean relative gain lost per simulated hour.
 AGING_RATE, AGING_SPREAD = 0.5, 0.5
+WEAR_RATE = 0.2
+SLOW_AGING_RATE = 0.1
 
 CONDITIONS: dict[str, dict[str, Any]] = {
     "none": {"enabled": False},   # reference: the same maps and targets without any drift
     "ou": {"stationary_std": DRIFT_STD, "time_constant": DRIFT_TIME},
     "aging": {"stationary_std": DRIFT_STD, "time_constant": DRIFT_TIME,
               "aging_rate": AGING_RATE, "aging_spread": AGING_SPREAD},
+    # A gentler ageing (WEAR_RATE per simulated hour): over a 240-movement run (~1 h) the
+    # muscles keep ~80 % of their force, so the arm still reaches its whole workspace.
+    "wear": {"stationary_std": DRIFT_STD, "time_constant": DRIFT_TIME,
+             "aging_rate": WEAR_RATE, "aging_spread": AGING_SPREAD},
+    # The preset's own (calibrated, not accelerated) wander, std 0.03 over 1800 s, and a slow
+    # ageing: within one movement the gains hardly change, over a 480-movement run (~80
+    # simulated minutes) the wander decorrelates ~2.6 times and the muscles lose ~13 %.
+    "slow": {"stationary_std": 0.03, "time_constant": 1800.0,
+             "aging_rate": SLOW_AGING_RATE, "aging_spread": AGING_SPREAD},
 }
 MODES: dict[str, dict[str, float]] = {
     "frozen": {},
-    "learning (final rates)": {"continued_rate_floor": 0.0},
-    "learning (rates >= 0.3)": {"continued_rate_floor": 0.3},
-    "learning (final rates) + shared offset": {"continued_rate_floor": 0.0, "shared_correction": 0.2},
+    "learning (final rates)": {"continued_rate_floor": 0.0, "continued_jacobians": True},
+    "learning (rates >= 0.3)": {"continued_rate_floor": 0.3, "continued_jacobians": True},
+    "learning (final rates) + shared offset": {"continued_rate_floor": 0.0, "shared_correction": 0.2,
+                                               "continued_jacobians": True},
+    # Gain drift moves the equilibria (theta) much more than the local slopes (A), while
+    # single displacements during use are biased by creep and hysteresis: learn theta only.
+    "learning theta only + shared offset": {"continued_rate_floor": 0.0, "shared_correction": 0.2,
+                                            "continued_jacobians": False},
 }
 COLORS = {"frozen": "tab:gray", "learning (final rates)": "tab:blue",
-          "learning (rates >= 0.3)": "tab:orange", "learning (final rates) + shared offset": "tab:purple"}
+          "learning (rates >= 0.3)": "tab:orange", "learning (final rates) + shared offset": "tab:purple",
+          "learning theta only + shared offset": "tab:green"}
 
 
-def run_key(cname: str, moves: int, corrections: str) -> str:
-    """The JSON key of a run: ``<condition>[@<moves>][/c=<corrections>]``.
+def run_key(cname: str, moves: int, corrections: str, targets: str = "nominal") -> str:
+    """The JSON key of a run: ``<condition>[@<moves>][/c=<corrections>][/t=reachable]``.
 
-    The defaults (``DEFAULT_MOVES`` movements, ``DRIFT_CORRECTIONS`` corrections) are
-    left out, so the keys of the earlier runs stay valid.
+    The defaults (``DEFAULT_MOVES`` movements, ``DRIFT_CORRECTIONS`` corrections, nominal
+    targets) are left out, so the keys of the earlier runs stay valid.
     """
     key = cname if moves == DEFAULT_MOVES else f"{cname}@{moves}"
-    return key if corrections == str(DRIFT_CORRECTIONS) else f"{key}/c={corrections}"
+    key = key if corrections == str(DRIFT_CORRECTIONS) else f"{key}/c={corrections}"
+    return key if targets == "nominal" else f"{key}/t={targets}"
 
 
 def parse_key(key: str) -> tuple[str, int, str]:
     """(condition, movements, corrections setting) of a JSON key (see :func:`run_key`)."""
+    key, _, _ = key.partition("/t=")
     base, _, corr = key.partition("/c=")
     cname, _, moves = base.partition("@")
     return cname, int(moves) if moves else DEFAULT_MOVES, corr or str(DRIFT_CORRECTIONS)
+
+
+def targets_of_key(key: str) -> str:
+    """``nominal`` or ``reachable``: how the run's targets were drawn (see :func:`run_mode`)."""
+    return key.partition("/t=")[2] or "nominal"
 
 
 def corrections_arg(value: str) -> str:
@@ -131,6 +168,17 @@ def corrections_arg(value: str) -> str:
 def corrections_label(corrections: str) -> str:
     return ("the preset's corrections (up to 10, adaptive gain, backtracking)" if corrections == "preset"
             else f"{corrections} corrections")
+
+
+def describe(cname: str) -> str:
+    """A drift condition in words (figure titles)."""
+    c = CONDITIONS[cname]
+    if not c.get("enabled", True):
+        return "no drift"
+    what = f"OU wander std {c['stationary_std']}, {c['time_constant']:.0f} s"
+    if c.get("aging_rate", 0) > 0:
+        what += f" + ageing {c['aging_rate']:.2f}/h (spread {c['aging_spread']})"
+    return what
 
 
 def log(msg: str) -> None:
@@ -159,8 +207,16 @@ def target_sequence(settings: dict[str, Any], seed: int, n: int) -> np.ndarray:
 
 
 def run_mode(map_path: Path, condition: dict[str, float], mode: dict[str, float], seed: int,
-             targets: np.ndarray, corrections: str = str(DRIFT_CORRECTIONS)) -> dict[str, Any]:
+             targets: np.ndarray, corrections: str = str(DRIFT_CORRECTIONS),
+             reachable: bool = False) -> dict[str, Any]:
     """One arm under drift, one map (frozen or learning), the target sequence in turn.
+
+    ``reachable``: instead of ``targets`` (drawn on the fresh arm), each target is drawn
+    when it is shown, from the same random stream, on a nominal arm with the drifting
+    arm's current muscle gains (:meth:`robot.targets.TargetGenerator.draw`): a point the
+    arm can reach now.  The drift moves the reachable volume (a held joint's pair drifting
+    apart tilts the whole arm), so a fresh arm's target may lie out of reach; without
+    drift both ways give the same targets.
 
     ``corrections``: the number of corrections of eq. [3] per movement, or ``preset``
     (the map's own ``n_corrections``).  Recorded per movement: ``n_corr``, the
@@ -186,10 +242,15 @@ def run_mode(map_path: Path, condition: dict[str, float], mode: dict[str, float]
     out: dict[str, Any] = {
         "corrections": {"setting": corrections, "n_corrections": n_corr,
                         "tolerance_px": c["tolerance_px"], "backtrack": bool(c.get("backtrack", False))},
+        "targets": "reachable" if reachable else "nominal",
         "coarse_px": [], "final_px": [], "n_corr": [], "returned": [], "to_1px": [], "errors_px": [],
-        "time_s": [], "gains": [], "bias": []}
+        "time_s": [], "gains": [], "bias": [], "target_px": []}
+    gen = make_targets(settings) if reachable else None
+    rng = np.random.default_rng([seed, 40])     # the stream of target_sequence
     try:
-        for px in targets:
+        for k in range(len(targets)):
+            px = gen.draw(rng, plant.arm.drift.gains)[0] if reachable else targets[k]
+            out["target_px"].append(np.round(px, 3).tolist())
             reach = ctl.reach(plant, px, n_corrections=n_corr, learn=learn)
             # The backtracking return is one movement more than the corrections allowed: a reach
             # that stopped early (tolerance reached, gripper lost) never returns.
@@ -207,6 +268,8 @@ def run_mode(map_path: Path, condition: dict[str, float], mode: dict[str, float]
             out["bias"].append(ctl.bias.round(5).tolist())
     finally:
         plant.close()
+        if gen is not None:
+            gen.close()
     return out
 
 
@@ -279,10 +342,11 @@ def simulate(args: argparse.Namespace, results: dict[str, Any]) -> None:
         results.setdefault("winners", {})[f"{seed}@{args.moves}"] = winner_statistics(
             map_path, targets, settings["controller"]["continued_coop_range"])
         for cname in args.condition:
-            key = run_key(cname, args.moves, args.corrections)
+            key = run_key(cname, args.moves, args.corrections, args.targets)
             for mname in args.modes:
                 t0 = time.time()
-                run = run_mode(map_path, CONDITIONS[cname], MODES[mname], seed, targets, args.corrections)
+                run = run_mode(map_path, CONDITIONS[cname], MODES[mname], seed, targets, args.corrections,
+                               reachable=args.targets == "reachable")
                 run["summary"] = summary(run)
                 results.setdefault("runs", {}).setdefault(key, {}).setdefault(mname, {})[str(seed)] = run
                 s = run["summary"]
@@ -291,10 +355,41 @@ def simulate(args: argparse.Namespace, results: dict[str, Any]) -> None:
                     f"{s['final_first_half']:.2f} -> {s['final_second_half']:.2f} px, "
                     f"{s['le_1px_second_half']:.0%} <= 1 px, {s['corrections_second_half']:.2f} corrections "
                     f"(2nd half) ({time.time() - t0:.0f} s)")
-                write(results)
+                write(results, merge=not args.fresh)
 
 
-def write(results: dict[str, Any]) -> None:
+def merge_from_disk(results: dict[str, Any]) -> None:
+    """Add the runs another process wrote meanwhile (this process's own runs win).
+
+    Several processes may simulate different conditions or seeds into the one JSON; each
+    merges what is on disk before it writes (under a lock), so none loses another's runs.
+    """
+    path = OUT / "fig11_long_drift.json"
+    if not path.is_file():
+        return
+    disk = json.loads(path.read_text())
+    for key, modes in disk.get("runs", {}).items():
+        for mname, seeds in modes.items():
+            mine = results.setdefault("runs", {}).setdefault(key, {}).setdefault(mname, {})
+            for seed, run in seeds.items():
+                mine.setdefault(seed, run)
+    for k, v in disk.get("winners", {}).items():
+        results.setdefault("winners", {}).setdefault(k, v)
+
+
+def write(results: dict[str, Any], merge: bool = True) -> None:
+    """Write the JSON atomically; ``merge``: first add the runs other processes wrote."""
+    import fcntl
+
+    OUT.mkdir(parents=True, exist_ok=True)
+    with open(OUT / ".fig11_long_drift.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if merge:
+            merge_from_disk(results)
+        _write(results)
+
+
+def _write(results: dict[str, Any]) -> None:
     results["config"] = {"preset": str(PRESET.relative_to(ROOT)), "train_steps": TRAIN_STEPS,
                          "drift_corrections": DRIFT_CORRECTIONS, "block": BLOCK, "last": LAST,
                          "window_min": list(WINDOW_MIN),
@@ -394,9 +489,7 @@ def plot(results: dict[str, Any], path: Path) -> None:
         axes[2, j].grid(True, alpha=0.3)
         shown = runs[cname].get("frozen") or next(iter(runs[cname].values()))
         minutes = np.mean([r["time_s"][-1] for r in shown.values()]) / 60
-        c = CONDITIONS[parse_key(cname)[0]]
-        what = (f"OU wander std {c['stationary_std']}, {c['time_constant']:.0f} s" if cname.startswith("ou") else
-                f"OU wander + ageing {c['aging_rate']:.2f}/h (spread {c['aging_spread']})")
+        what = describe(parse_key(cname)[0])
         axes[0, j].set_title(f"{what}\ncoarse move", fontsize=9)
         axes[1, j].set_title(f"after {DRIFT_CORRECTIONS} corrections", fontsize=9)
         for i in range(2):
@@ -415,7 +508,7 @@ def plot(results: dict[str, Any], path: Path) -> None:
     atomic_savefig(fig, path, dpi=110)
 
 
-def plot_full(results: dict[str, Any], path: Path) -> None:
+def plot_full(results: dict[str, Any], path: Path, targets: str = "nominal") -> None:
     """The runs with another corrections setting (``--corrections preset``: the full controller).
 
     One column per condition (and corrections setting); rows: the error at the end of
@@ -430,20 +523,24 @@ def plot_full(results: dict[str, Any], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     runs = {k: v for k, v in results.get("runs", {}).items() if parse_key(k)[2] != str(DRIFT_CORRECTIONS)}
-    conds = [k for c in CONDITIONS if c != "none" for k in runs if parse_key(k)[0] == c]
+    # This figure's columns: the runs with these targets; the no-drift reference is the same
+    # for both kinds of targets (without drift they coincide).
+    conds = [k for c in CONDITIONS if c != "none" for k in runs
+             if parse_key(k)[0] == c and targets_of_key(k) == targets]
     if not conds:
-        conds = list(runs)      # only the reference so far
+        conds = [k for k in runs if targets_of_key(k) == targets]      # only the reference so far
     if not conds:
         raise ConfigError("fig11_long_drift.json", "no runs with --corrections other than the default")
 
     def length(seeds: dict[str, Any]) -> int:
         return len(next(iter(seeds.values()))["final_px"])
 
-    rows = (("final_px", "error at the end of the movement (px)"),
+    rows = (("coarse_px", "error after the coarse move (px):\nthe map itself"),
+            ("final_px", "error at the end of the movement (px)"),
             ("le_1px", "fraction of movements ending <= 1 px"),
             ("n_corr", "corrective steps used (eq. [3])"),
             ("to_1px", "corrective steps to first reach <= 1 px\n(movements and seeds that did)"))
-    fig, axes = plt.subplots(len(rows), len(conds), figsize=(max(6.5 * len(conds), 8), 13), squeeze=False,
+    fig, axes = plt.subplots(len(rows), len(conds), figsize=(max(6.5 * len(conds), 8), 16), squeeze=False,
                              sharey="row")
     for j, key in enumerate(conds):
         cname, moves, corr = parse_key(key)
@@ -476,27 +573,27 @@ def plot_full(results: dict[str, Any], path: Path) -> None:
                     ax.fill_between(x, lo, hi, color=color, alpha=0.12 if style == "-o" else 0.07, lw=0)
         shown = runs[key].get("frozen") or next(iter(runs[key].values()))
         minutes = np.mean([r["time_s"][-1] for r in shown.values()]) / 60
-        c = CONDITIONS[cname]
-        what = ("no drift" if cname == "none" else
-                f"OU wander std {c['stationary_std']}, {c['time_constant']:.0f} s" if cname == "ou" else
-                f"OU wander + ageing {c['aging_rate']:.2f}/h (spread {c['aging_spread']})")
+        what = describe(cname)
+        if targets_of_key(key) == "reachable":
+            what += ";\ntargets drawn with the arm's current gains (reachable now)"
         run0 = next(iter(shown.values()))
         cc = run0.get("corrections", {})
         axes[0, j].set_title(f"{what}; {moves} movements, {minutes:.0f} simulated min\n"
                              f"{corrections_label(corr)}: at most {cc.get('n_corrections', '?')}, "
                              f"stop at {cc.get('tolerance_px', '?')} px", fontsize=9)
         axes[0, j].set_yscale("log")
-        axes[0, j].axhline(1.0, color="k", lw=0.8, ls=":")
-        axes[1, j].set_ylim(-0.02, 1.02)
+        axes[1, j].set_yscale("log")
+        axes[1, j].axhline(1.0, color="k", lw=0.8, ls=":")
+        axes[2, j].set_ylim(-0.02, 1.02)
         if cc.get("n_corrections"):
-            axes[2, j].axhline(cc["n_corrections"], color="k", lw=0.8, ls=":")
-            axes[2, j].set_ylim(0, cc["n_corrections"] + 0.5)
+            axes[3, j].axhline(cc["n_corrections"], color="k", lw=0.8, ls=":")
             axes[3, j].set_ylim(0, cc["n_corrections"] + 0.5)
+            axes[4, j].set_ylim(0, cc["n_corrections"] + 0.5)
+        axes[0, j].legend(fontsize=7)
         for i, (_, ylabel) in enumerate(rows):
             axes[i, j].grid(True, which="both", alpha=0.3)
             axes[i, j].set_ylabel(ylabel)
         axes[-1, j].set_xlabel(f"movements under drift (block means of {BLOCK})")
-    axes[0, 0].legend(fontsize=7)
     fig.suptitle("TRN controller with the full Fig. 11 feedback under long drift:\nfrozen map vs continued "
                  "learning (mean over seeds, band min..max)", fontsize=10)
     fig.tight_layout()
@@ -512,6 +609,9 @@ def main() -> int:
     ap.add_argument("--corrections", type=corrections_arg, default=str(DRIFT_CORRECTIONS), metavar="N|preset",
                     help=f"corrections of eq. [3] per movement (default {DRIFT_CORRECTIONS}); 'preset': the "
                          "controller preset's own n_corrections (the full Fig. 11 controller)")
+    ap.add_argument("--targets", choices=("nominal", "reachable"), default="nominal",
+                    help="nominal: targets drawn on the fresh arm (default); reachable: each drawn, when "
+                         "shown, on an arm with the drifting arm's current gains (stored under '/t=reachable')")
     ap.add_argument("--maps", type=Path, default=MAPS, help="folder of map_s<seed>/controller.npz")
     ap.add_argument("--replot", action="store_true", help="draw from the JSON without simulating")
     ap.add_argument("--fresh", action="store_true", help="start a new JSON instead of merging into it")
@@ -530,9 +630,13 @@ def main() -> int:
         write(results)       # the summaries and the table, recomputed from the runs
     plot(results, OUT / "fig11_long_drift.png")
     log(f"wrote {OUT / 'fig11_long_drift.png'}")
-    if any(parse_key(k)[2] != str(DRIFT_CORRECTIONS) for k in results.get("runs", {})):
+    keys = [k for k in results.get("runs", {}) if parse_key(k)[2] != str(DRIFT_CORRECTIONS)]
+    if any(targets_of_key(k) == "nominal" for k in keys):
         plot_full(results, OUT / "fig11_long_drift_full.png")
         log(f"wrote {OUT / 'fig11_long_drift_full.png'}")
+    if any(targets_of_key(k) == "reachable" for k in keys):
+        plot_full(results, OUT / "fig11_long_drift_reachable.png", "reachable")
+        log(f"wrote {OUT / 'fig11_long_drift_reachable.png'}")
     return 0
 
 

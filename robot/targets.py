@@ -74,11 +74,23 @@ class TargetGenerator:
         return bool(np.all(np.isfinite(px)) and np.all(u > BORDER_MARGIN_PX) and np.all(v > BORDER_MARGIN_PX)
                     and np.all(u < self.width - BORDER_MARGIN_PX) and np.all(v < self.height - BORDER_MARGIN_PX))
 
-    def draw(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-        """One target: (pixels (4,), position (3,))."""
+    def draw(self, rng: np.random.Generator, gains: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """One target: (pixels (4,), position (3,)).
+
+        ``gains``: the muscles' drift multipliers to draw with (default: fresh muscles, all 1).
+        A drifted arm's reachable volume moves -- a held joint's pair drifting apart tilts
+        the whole arm -- so a target reachable by the fresh arm may be out of reach of the
+        drifted one; with its gains the target is one the arm can reach now.
+        """
         for _ in range(_MAX_DRAWS_PER_TARGET):
             diff = rng.uniform(self.box[:, 0], self.box[:, 1])
             self.arm.reset(0)
+            if gains is not None:
+                g = np.asarray(gains, np.float64)
+                if g.shape != self.arm.drift.gains.shape or not np.all(np.isfinite(g)) or np.any(g <= 0):
+                    raise ConfigError("gains", f"must be {self.arm.drift.gains.shape[0]} finite positive "
+                                               f"muscle gains, got {g.tolist()}")
+                self.arm.drift.gains = g.copy()
             self.arm.command(None if self.arm.fixed_compliance else
                              np.full(len(diff), np.mean(self.arm.pressure_range)), diff)
             self.arm.settle(max_time=3.0, tolerance=1e-4)

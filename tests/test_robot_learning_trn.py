@@ -74,3 +74,21 @@ def test_saved_controller_reloads_to_identical_predictions(trained, tmp_path):
         np.testing.assert_array_equal(clone.map.predict(u), ctl.map.predict(u))
         np.testing.assert_array_equal(clone.map.predict(u, 5), ctl.map.predict(u, 5))
         np.testing.assert_array_equal(clone.map.local_jacobian(u), ctl.map.local_jacobian(u))
+
+
+@pytest.mark.parametrize("jacobians", [True, False])
+def test_continued_learning_updates_the_jacobians_only_when_asked(trained, tmp_path, jacobians):
+    """``continued_jacobians = False``: use teaches theta (and the offset), never A."""
+    settings, ctl, _, _, plant = trained
+    clone, _ = load_controller(save_controller(tmp_path / "trn.npz", ctl, settings, seed=0), plant=plant)
+    clone.settings["controller"].update(continued_jacobians=jacobians, tolerance_px=0.0)
+    gen = make_targets(settings)
+    try:
+        target = gen.sample(1, seed=31).pixels[0]
+    finally:
+        gen.close()
+    jac0, theta0 = clone.map.jacobian.copy(), clone.map.theta.copy()
+    reach = clone.reach(plant, target, n_corrections=2, learn=True)
+    assert reach.n_corrections >= 1
+    assert not np.array_equal(clone.map.theta, theta0)
+    assert np.array_equal(clone.map.jacobian, jac0) != jacobians

@@ -64,6 +64,9 @@ CONTROLLER_SCHEMAS: dict[str, dict[str, Field]] = {
                                    doc="rate of the shared output offset learned during use (0: none)"),
         "shared_max_px": Field(float, default=2.0, check=positive, describe="> 0 (px)",
                                doc="only movements that ended this close teach the shared offset"),
+        "continued_jacobians": Field(bool, default=True,
+                                     doc="continued learning also updates the Jacobians from the "
+                                         "movement's displacements (False: only theta and the offset)"),
         "continued_rate_floor": Field(float, default=0.0, check=lambda x: 0 <= x <= 1, describe="in [0, 1]",
                                       doc="floor of eps_theta and eps_A during continued learning"),
     },

@@ -34,6 +34,7 @@ TRAINING_CORRECTIONS = 2
 # the error raises the gain by 1.5 (up to MAX_GAIN); one that increased it halves it.
 SLOW_PROGRESS = 0.7
 MAX_GAIN = 4.0
+MIN_GAIN = 0.125
 RETURN_MARGIN_PX = 0.5  # a reach that ended this much worse than its best returns there
 OVERSHOOT_PX = 0.0  # an increase above this counts as an overshoot
 
@@ -95,13 +96,13 @@ class TRNController:
             prev_err, err = err, out.record(new_theta, new_obs, u)
             if backtrack and err > prev_err + OVERSHOOT_PX:
                 # The step overshot or went the wrong way (a poor local Jacobian): halve the gain.
-                gain = max(0.5 * gain, 0.125)
+                gain = max(0.5 * gain, MIN_GAIN)
             elif backtrack and err > SLOW_PROGRESS * prev_err:
                 # Too timid (the Jacobian underestimates this direction): be bolder.
                 gain = min(1.5 * gain, MAX_GAIN)
             if new_obs.visible:
                 dv, dth = new_obs.pixels - obs.pixels, new_theta - theta
-                if learn:
+                if learn and c.get("continued_jacobians", True):
                     self.map.learn(u, dx=dv, dy=dth, adapt=False, advance=False,
                                    coop_range=c["continued_coop_range"],
                                    rate_floor=c.get("continued_rate_floor", 0.0))
