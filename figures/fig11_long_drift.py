@@ -102,8 +102,9 @@ CONDITIONS: dict[str, dict[str, Any]] = {
     "ou": {"stationary_std": DRIFT_STD, "time_constant": DRIFT_TIME},
     "aging": {"stationary_std": DRIFT_STD, "time_constant": DRIFT_TIME,
               "aging_rate": AGING_RATE, "aging_spread": AGING_SPREAD},
-    # A gentler ageing (WEAR_RATE per simulated hour): over a 240-movement run (~1 h) the
-    # muscles keep ~80 % of their force, so the arm still reaches its whole workspace.
+    # A gentler ageing (WEAR_RATE per simulated hour): over a 240-movement run (~70 min) the
+    # muscles keep 72-85 % of their force on average (measured), so the arm still reaches
+    # its workspace.
     "wear": {"stationary_std": DRIFT_STD, "time_constant": DRIFT_TIME,
              "aging_rate": WEAR_RATE, "aging_spread": AGING_SPREAD},
     # The preset's own (calibrated, not accelerated) wander, std 0.03 over 1800 s, and a slow

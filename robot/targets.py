@@ -82,15 +82,16 @@ class TargetGenerator:
         the whole arm -- so a target reachable by the fresh arm may be out of reach of the
         drifted one; with its gains the target is one the arm can reach now.
         """
+        if gains is not None:
+            gains = np.asarray(gains, np.float64)
+            if gains.shape != self.arm.drift.gains.shape or not np.all(np.isfinite(gains)) or np.any(gains <= 0):
+                raise ConfigError("gains", f"must be {self.arm.drift.gains.shape[0]} finite positive "
+                                           f"muscle gains, got {gains.tolist()}")
         for _ in range(_MAX_DRAWS_PER_TARGET):
             diff = rng.uniform(self.box[:, 0], self.box[:, 1])
-            self.arm.reset(0)
+            self.arm.reset(0)          # fresh muscles (gains 1) and the neutral pose
             if gains is not None:
-                g = np.asarray(gains, np.float64)
-                if g.shape != self.arm.drift.gains.shape or not np.all(np.isfinite(g)) or np.any(g <= 0):
-                    raise ConfigError("gains", f"must be {self.arm.drift.gains.shape[0]} finite positive "
-                                               f"muscle gains, got {g.tolist()}")
-                self.arm.drift.gains = g.copy()
+                self.arm.drift.gains = gains.copy()
             self.arm.command(None if self.arm.fixed_compliance else
                              np.full(len(diff), np.mean(self.arm.pressure_range)), diff)
             self.arm.settle(max_time=3.0, tolerance=1e-4)
