@@ -291,17 +291,12 @@ class NeuralGasKernel:
                         swap(sd, si, mid, hi)
                         pd = sd[0, hi]
                         pix = si[0, hi]
-                        # Lomuto without a branch: [lo, st) < pivot <= [st, j]; the swap is
-                        # written out because its key (td, tix) is compared right after
+                        # Lomuto without a branch: [lo, st) < pivot <= [st, j]; after the
+                        # swap, position st holds the key just read at j
                         st = lo
                         for j in range(lo, hi):
-                            td = sd[0, j]
-                            tix = si[0, j]
-                            sd[0, j] = sd[0, st]
-                            si[0, j] = si[0, st]
-                            sd[0, st] = td
-                            si[0, st] = tix
-                            st += key_gt(pd, pix, td, tix)
+                            swap(sd, si, j, st)
+                            st += key_gt(pd, pix, sd[0, st], si[0, st])
                         swap(sd, si, st, hi)
                         si[1, top] = st + 1  # the right part below the left: left first
                         si[2, top] = hi
