@@ -60,7 +60,7 @@ def stream_of(model: NeuralGas, data: np.ndarray, n_steps: int) -> np.ndarray:
     from cortexsim.models.online import BLOCK_STEPS
 
     src = ArraySource(data)
-    blocks = [model._block_stimuli(src, b) for b in range((n_steps + BLOCK_STEPS - 1) // BLOCK_STEPS)]
+    blocks = [model.block_stimuli(src, b) for b in range((n_steps + BLOCK_STEPS - 1) // BLOCK_STEPS)]
     return np.concatenate(blocks)[:n_steps]
 
 
@@ -76,14 +76,14 @@ def run_case(n_units: int, n_steps: int, data: np.ndarray, test: np.ndarray, num
         ng = NeuralGas(**kw).fit(data)
         t_ti = min(t_ti, time.perf_counter() - t)
     d_ti = distortion(ng.cluster_centers_, test)
-    rows.append((f"taichi NG ({ng._mode})", n_units, n_steps, t_ti, t_ti / n_steps * 1e6, d_ti))
+    rows.append((f"taichi NG ({ng.kernel_mode_})", n_units, n_steps, t_ti, t_ti / n_steps * 1e6, d_ti))
 
     ref = NeuralGas(**kw)
-    ref._start(__import__("cortexsim.features.base", fromlist=["ArraySource"]).ArraySource(data))
+    ref.initialize(__import__("cortexsim.features.base", fromlist=["ArraySource"]).ArraySource(data))
     w0 = ref.cluster_centers_
     x = stream_of(ref, data, numpy_steps)
-    lam = ref.lam_schedule.values(0, numpy_steps).astype(np.float64)
-    eps = ref.epsilon_schedule.values(0, numpy_steps).astype(np.float64)
+    lam = ref.lam_schedule_.values(0, numpy_steps).astype(np.float64)
+    eps = ref.epsilon_schedule_.values(0, numpy_steps).astype(np.float64)
     t_np = float("inf")
     for _ in range(repeats):
         t = time.perf_counter()

@@ -69,7 +69,7 @@ def worker(impl: str, h: int, w: int, steps: int) -> dict:
                             topology="plane", random_state=0, arch=arch, kernel_mode=mode)
         t = time.perf_counter()
         som.partial_fit(x)
-        _ = som.weights  # synchronises the device
+        _ = som.weights_  # synchronises the device
         dt = time.perf_counter() - t
         out["qe"] = som.quantization_error(_data(2000, 1))
     elif impl == "minisom":

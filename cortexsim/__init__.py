@@ -12,7 +12,7 @@ import os as _os
 # got itself, and stdout must stay clean for `--json` output.
 _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "false")
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"  # the one place the version is defined (pyproject.toml reads it)
 
 _LAZY = {
     "SOM": ("cortexsim.models.som", "SOM"),
@@ -20,6 +20,7 @@ _LAZY = {
     "NeuralGas": ("cortexsim.models.neural_gas", "NeuralGas"),
     "TopologyRepresentingNetwork": ("cortexsim.models.trn", "TopologyRepresentingNetwork"),
     "GrowingNeuralGas": ("cortexsim.models.gng", "GrowingNeuralGas"),
+    "LocalLinearMap": ("cortexsim.models.local_linear", "LocalLinearMap"),
     "CorticalFeatures": ("cortexsim.features.cortical", "CorticalFeatures"),
 }
 

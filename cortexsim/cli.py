@@ -3,9 +3,11 @@
     cortexsim run PRESET [--arch A] [--steps N] [--seed S] [--out DIR] [--quiet]
     cortexsim resume DIR [--arch A]
     cortexsim info                      # backends available here, versions
+    cortexsim presets                   # the built-in presets, a line each
+    cortexsim --version
     cortexsim analyse RUN_DIR / compare RUN_DIR...   (cortexsim.analysis.cli)
     cortexsim sweep PRESET --param PATH=a:b:n ...     (cortexsim.sweeps.cli)
-    cortexsim robot demo|train|evaluate ...           (robot.cli)
+    cortexsim robot demo|train|evaluate ...           (cortexsim.robot.cli)
 
 Errors a user can cause (bad preset, missing backend, ...) print one line,
 ``error: <field>: <what is allowed>``, and exit with status 2; an
@@ -34,7 +36,7 @@ EXTENSIONS: dict[str, str] = {
 
 def _register_robot(sub) -> None:
     """``cortexsim robot ...``: the robot package adds its commands under it."""
-    from robot.cli import register
+    from cortexsim.robot.cli import register
 
     r = sub.add_parser("robot", help="the simulated SoftArm: demo, train, evaluate")
     register(r.add_subparsers(dest="robot_command", required=True))
@@ -43,6 +45,7 @@ def _register_robot(sub) -> None:
 def _cmd_run(args: argparse.Namespace) -> int:
     from .presets import load_preset, with_overrides
     from .runner import start_run
+    from .validation import check_output_folder
 
     cfg = load_preset(args.preset)
     changes = {}
@@ -55,6 +58,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if changes:
         cfg = with_overrides(cfg, **changes)
     out = Path(args.out) if args.out else Path("runs") / f"{cfg['experiment']['name']}-seed{cfg['experiment']['seed']}-{time.strftime('%Y%m%d-%H%M%S')}"
+    check_output_folder(out)  # before Taichi starts, not at the first write
     run_dir = start_run(cfg, out, progress=not args.quiet)
     _report(run_dir)
     return 0
@@ -63,9 +67,32 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_resume(args: argparse.Namespace) -> int:
     from .runner import resume_run
 
+    _check_run_json(Path(args.run_dir))
     run_dir = resume_run(args.run_dir, progress=not args.quiet, arch=args.arch)
     _report(run_dir)
     return 0
+
+
+def _check_run_json(run_dir: Path) -> None:
+    """Refuse a run folder whose run.json is unreadable before resuming it.
+
+    A missing run.json is fine: the run was killed before writing it, and
+    resume_run starts the record afresh.
+    """
+    import json
+
+    from .errors import ConfigError
+
+    f = run_dir / "run.json"
+    if not f.is_file():
+        return
+    try:
+        info = json.loads(f.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:  # unreadable, not UTF-8, not JSON
+        raise ConfigError(str(f), f"cannot be read as a run's record ({type(exc).__name__}); "
+                                  "is this a folder written by `cortexsim run`?") from None
+    if not isinstance(info, dict):
+        raise ConfigError(str(f), "is not a run's record (not a JSON object)")
 
 
 def _report(run_dir: Path) -> None:
@@ -89,14 +116,28 @@ def _cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_presets(args: argparse.Namespace) -> int:
+    from .catalog import list_presets
+
+    rows = list_presets()
+    width = max(len(r.name) for r in rows)
+    kind_width = max(len(r.kind) for r in rows)
+    for r in rows:
+        print(f"{r.name:<{width}}  {r.kind:<{kind_width}}  {r.description}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
     from .backend import ARCH_NAMES
 
     p = argparse.ArgumentParser(prog="cortexsim", description="Topology-representing maps in brains and robots.")
+    p.add_argument("--version", action="version", version=f"cortexsim {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("run", help="train a map from a preset into a run folder")
-    r.add_argument("preset", help="a TOML preset, e.g. scenes/v1_orientation_ocularity.toml")
+    r.add_argument("preset", help="a built-in preset's name (see `cortexsim presets`), e.g. "
+                                  "v1_orientation_ocularity, or a TOML file")
     r.add_argument("--arch", choices=ARCH_NAMES, help="Taichi backend (default: the preset's)")
     r.add_argument("--steps", type=int, help="number of training steps (overrides train.n_steps)")
     r.add_argument("--seed", type=int, help="random seed (overrides experiment.seed)")
@@ -113,18 +154,20 @@ def build_parser() -> argparse.ArgumentParser:
     i = sub.add_parser("info", help="show versions and the backends available here")
     i.set_defaults(func=_cmd_info)
 
+    ps = sub.add_parser("presets", help="list the built-in presets (usable by name wherever a preset is asked)")
+    ps.set_defaults(func=_cmd_presets)
+
     import importlib
 
     for name, target in EXTENSIONS.items():
         mod, fn = target.split(":")
         try:
             register: Callable = getattr(importlib.import_module(mod), fn)
-        except ImportError as exc:  # an optional layer is missing: say so when used
-            msg = str(exc)
+            register(sub)
+        except ImportError as exc:  # a layer's library is missing: the others still work
+            msg = f"{exc} (reinstall cortexsim: pip install -e .)"
             e = sub.add_parser(name, help=f"(unavailable: {msg})")
             e.set_defaults(func=lambda a, m=msg, n=name: _unavailable(n, m))
-            continue
-        register(sub)
     return p
 
 

@@ -23,6 +23,12 @@ from .errors import ConfigError
 
 _MISSING = object()
 
+#: Largest number a float field takes: the maps compute in float32, where a
+#: larger value becomes inf.
+FLOAT_LIMIT = 3.4028234663852886e38
+#: Integers are 64-bit, as TOML specifies (Python's parser takes any size, numpy does not).
+INT_LIMIT = 2 ** 63
+
 Schema = Mapping[str, "Field | Schema"]
 
 
@@ -75,7 +81,10 @@ def _coerce(path: str, value: Any, spec: Field) -> Any:
     ok = False
     for k in kinds:
         if k is float and isinstance(value, (int, float)):
-            value = float(value)
+            try:
+                value = float(value)
+            except OverflowError:  # an integer beyond any float
+                raise ConfigError(path, f"must be a finite number, got {value!r}") from None
             ok = True
             break
         if k is int and isinstance(value, int):
@@ -86,8 +95,10 @@ def _coerce(path: str, value: Any, spec: Field) -> Any:
             break
     if not ok:
         raise ConfigError(path, f"must be {_type_name(spec.kind)}, got {value!r}")
-    if isinstance(value, float) and not math.isfinite(value):
-        raise ConfigError(path, f"must be a finite number, got {value!r}")
+    if isinstance(value, float) and not (math.isfinite(value) and abs(value) <= FLOAT_LIMIT):
+        raise ConfigError(path, f"must be a finite number (at most {FLOAT_LIMIT:.2g} in size), got {value!r}")
+    if isinstance(value, int) and not isinstance(value, bool) and not -INT_LIMIT <= value < INT_LIMIT:
+        raise ConfigError(path, f"must be a 64-bit integer, got {value!r}")
     if isinstance(value, list):
         if spec.length is not None:
             lo, hi = (spec.length, spec.length) if isinstance(spec.length, int) else spec.length
@@ -135,20 +146,49 @@ def _join(path: str, key: str) -> str:
     return f"{path}.{key}" if path else key
 
 
-def load_toml(path: str | Path) -> dict[str, Any]:
-    """Parse a TOML file, turning syntax errors into one clear message."""
+def resolve_preset(path: str | Path) -> Path:
+    """The preset file that ``path`` names: an existing file, or a built-in preset's name."""
+    from .catalog import builtin_names, builtin_path
+
     p = Path(path)
+    if not p.exists() and builtin_path(str(path)) is not None:
+        p = builtin_path(str(path))
+    if p.is_dir():
+        raise ConfigError(str(p), "is a folder, not a preset file")
     if not p.is_file():
-        raise ConfigError(str(p), "preset file not found")
+        raise ConfigError(str(p), "preset file not found, and not a built-in preset "
+                                  f"(built-in: {', '.join(builtin_names())})")
+    return p
+
+
+def load_toml(path: str | Path) -> dict[str, Any]:
+    """Parse a TOML preset, turning every way it can be unreadable into one clear message.
+
+    ``path`` is a file, or the name of a built-in preset (``cortexsim presets``
+    lists them) such as ``"v1_orientation_ocularity"``.
+    """
+    p = resolve_preset(path)
     try:
-        with p.open("rb") as fh:
-            return tomllib.load(fh)
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise ConfigError(str(p), f"cannot be read: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(str(p), f"is not UTF-8 text (byte {exc.start}): a preset is a TOML file") from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(str(p), f"is not valid TOML: {exc}") from None
 
 
 def positive(x: float) -> bool:
     return x > 0
+
+
+def file_name(s: str) -> bool:
+    """A usable file name: not blank, no NUL byte (which no OS path may hold)."""
+    return bool(s.strip()) and "\0" not in s
 
 
 def non_negative(x: float) -> bool:

@@ -1,4 +1,4 @@
-"""Data manifolds of the seed's Figs. 2 and 3, as stimulus sources.
+"""Data manifolds of Schulten & Zeller's Figs. 2 and 3, as stimulus sources.
 
 ``HeterogeneousManifold`` (Fig. 3): in R^3, a 3-D box, a 2-D rectangle, a
 1-D line and a circle, well apart, sampled uniformly within each part with
@@ -21,7 +21,7 @@ from scipy.sparse.csgraph import dijkstra
 
 @dataclass(frozen=True)
 class HeterogeneousManifold:
-    """Box, rectangle, line and circle in R^3 (the manifold M of the seed's Fig. 3).
+    """Box, rectangle, line and circle in R^3 (the manifold M of Schulten & Zeller's Fig. 3).
 
     Parts (in this order, labels 0..3): the box [0,1]^3; the rectangle
     [1.6, 2.8] x [0, 1] x {0.5}; the line from (3.4, .5, .5) to (4.6, .5, .5);
@@ -110,7 +110,7 @@ def _segment_hits_box(a: np.ndarray, b: np.ndarray, box: np.ndarray, shrink: flo
 
 @dataclass(frozen=True)
 class MouseRoom:
-    """The unit-square room of the seed's Fig. 2 with rectangular obstacles (x0, y0, x1, y1).
+    """The unit-square room of Schulten & Zeller's Fig. 2 with rectangular obstacles (x0, y0, x1, y1).
 
     Obstacles that touch a wall reach past it, so no path can squeeze between
     them and the wall.

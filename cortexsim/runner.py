@@ -1,6 +1,6 @@
 """Run a cortical-map preset into a run folder, with checkpoints and resume.
 
-Run folder layout (docs/outputs.md):
+Run folder layout (also in README.md, "The main job"):
 
     config.toml         the preset as run (validated, defaults filled, overrides applied)
     run.json            seed, arch, versions, status, step reached, timings
@@ -9,9 +9,15 @@ Run folder layout (docs/outputs.md):
     snapshots/weights_<step>.npz   periodic weights (H, W, D)
     weights.npz         final weights (H, W, D) with provenance in its `meta`
     map.png             orientation preference (colour), selectivity (brightness), OD borders
+    .cortexsim.lock     locked while a process trains here (cortexsim.io.folder_lock)
 
 Every file is written atomically; an interrupted run loses at most the steps
-since its last checkpoint, and Ctrl-C writes one before exiting.
+since its last checkpoint, and Ctrl-C writes one before exiting.  A hard kill
+(SIGKILL, power loss) loses the same and no more: the stimuli of a step depend
+only on the seed and the step, so resuming from the checkpoint gives the same
+weights, bit for bit, as a run that went through.  A write the system refuses
+(full disk, read-only folder) stops the run with one line that names the file
+and the checkpoint still intact (:class:`cortexsim.io.OutputError`).
 """
 
 from __future__ import annotations
@@ -30,7 +36,8 @@ import tomli_w
 from .backend import ensure_init
 from .errors import ConfigError, CortexsimError
 from .features.cortical import CorticalFeatures
-from .io import atomic_save_npz, atomic_write_json, atomic_write_text, load_npz, versions
+from .io import (LOCK_NAME, OutputError, atomic_save_npz, atomic_write_json, atomic_write_text, folder_lock,
+                 load_npz, remove_stale_temps, versions)
 from .presets import load_preset, validate_preset
 
 METRIC_FIELDS = ("step", "sigma", "epsilon", "quantization_error", "topographic_error", "elapsed_s")
@@ -132,61 +139,90 @@ def _metrics_csv(rows: list[dict[str, Any]]) -> str:
 
 
 def start_run(cfg: dict[str, Any], out_dir: str | Path, *, progress: bool = True,
-              stop_after: int | None = None) -> Path:
+              stop_after: int | None = None, lock_wait_s: float = 0.0) -> Path:
     """Start a new run of the validated preset ``cfg`` in ``out_dir``.
 
     ``stop_after`` stops (as Ctrl-C would) once that many steps are done.
+    ``lock_wait_s``: how long to wait for another process writing in the
+    folder (:func:`cortexsim.io.folder_lock`) before refusing.
     """
     cfg = validate_preset(cfg)
     run_dir = Path(out_dir)
-    if run_dir.exists() and any(run_dir.iterdir()):
+    if run_dir.exists() and any(p.name != LOCK_NAME for p in run_dir.iterdir()):
         raise ConfigError("--out", f"{run_dir} exists and is not empty; choose a new folder, "
                           f"or continue it with: cortexsim resume {run_dir}")
-    run_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        with folder_lock(run_dir, lock_wait_s):
+            return _start(cfg, run_dir, progress, stop_after)
+    except OutputError as exc:
+        raise exc.noted(_checkpoint_note(run_dir)) from exc
+
+
+def _start(cfg: dict[str, Any], run_dir: Path, progress: bool, stop_after: int | None) -> Path:
     arch = ensure_init(cfg["experiment"]["arch"])
     atomic_write_text(run_dir / "config.toml", tomli_w.dumps(cfg))
-    info = {"name": cfg["experiment"]["name"], "seed": cfg["experiment"]["seed"], "arch": arch,
-            "versions": versions(), "status": "running", "step": 0,
-            "n_steps": cfg["train"]["n_steps"], "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-            "elapsed_s": 0.0}
+    info = _new_info(cfg, arch)
     atomic_write_json(run_dir / "run.json", info)
-    model = build_model(cfg)
+    model = build_model(cfg)  # random_state is the experiment's seed
     source = build_source(cfg)
-    model.seed_ = cfg["experiment"]["seed"]
-    model.t_ = 0
-    model._setup(source)
-    model._w.from_numpy(model._initial_weights(source))
+    model.initialize(source)
     return _train(run_dir, cfg, info, model, source, [], progress, stop_after)
 
 
+def _new_info(cfg: dict[str, Any], arch: str) -> dict[str, Any]:
+    """A fresh run.json record."""
+    return {"name": cfg["experiment"]["name"], "seed": cfg["experiment"]["seed"], "arch": arch,
+            "versions": versions(), "status": "running", "step": 0,
+            "n_steps": cfg["train"]["n_steps"], "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            "elapsed_s": 0.0}
+
+
 def resume_run(run_dir: str | Path, *, progress: bool = True, stop_after: int | None = None,
-               arch: str | None = None) -> Path:
-    """Continue an interrupted run from its last checkpoint."""
+               arch: str | None = None, lock_wait_s: float = 0.0) -> Path:
+    """Continue an interrupted (or killed) run from its last checkpoint (from the start without one).
+
+    ``lock_wait_s`` as for :func:`start_run`.
+    """
     run_dir = Path(run_dir)
     if not (run_dir / "config.toml").is_file():
         raise ConfigError(str(run_dir), "is not a run folder (no config.toml)")
+    try:
+        with folder_lock(run_dir, lock_wait_s):  # read run.json and the checkpoint only once no one writes them
+            return _resume(run_dir, progress, stop_after, arch)
+    except OutputError as exc:
+        raise exc.noted(_checkpoint_note(run_dir)) from exc
+
+
+def _resume(run_dir: Path, progress: bool, stop_after: int | None, arch: str | None) -> Path:
     cfg = load_preset(run_dir / "config.toml")
     import json
 
-    info = json.loads((run_dir / "run.json").read_text())
-    if info.get("status") == "complete":
+    # killed between writing config.toml and run.json: nothing ran yet, start the record afresh
+    info = json.loads((run_dir / "run.json").read_text()) if (run_dir / "run.json").is_file() else None
+    if info is not None and info.get("status") == "complete":
         raise ConfigError(str(run_dir), "this run is already complete; nothing to resume")
     if arch is not None:
         cfg["experiment"]["arch"] = arch
-    info["arch"] = ensure_init(cfg["experiment"]["arch"])
+    arch_used = ensure_init(cfg["experiment"]["arch"])
+    info = info or _new_info(cfg, arch_used)
+    info.update(arch=arch_used, status="running")
+    for folder in (run_dir, run_dir / "snapshots"):  # half-written files of a hard kill
+        remove_stale_temps(folder)
+    atomic_write_json(run_dir / "run.json", info)  # says it runs again, and a refusing disk shows now
     model = build_model(cfg)
     source = build_source(cfg)
     rows: list[dict[str, Any]] = []
     ckpt = run_dir / "checkpoint.npz"
     if ckpt.is_file():
-        arrays, meta = load_npz(ckpt)
+        try:
+            arrays, meta = load_npz(ckpt)
+        except Exception as exc:  # zip, JSON or array errors alike: the file is damaged
+            raise ConfigError(str(ckpt), f"is damaged and cannot be read ({type(exc).__name__}); "
+                                         "delete it to start this run over") from None
         model.set_state({**arrays, "t": meta["step"], "seed": meta["seed"], "kind": meta["kind"]}, source)
         rows = meta.get("metrics", [])
     else:  # interrupted before the first checkpoint: start over
-        model.seed_ = cfg["experiment"]["seed"]
-        model.t_ = 0
-        model._setup(source)
-        model._w.from_numpy(model._initial_weights(source))
+        model.initialize(source)
     return _train(run_dir, cfg, info, model, source, rows, progress, stop_after)
 
 
@@ -195,6 +231,18 @@ def _save_checkpoint(run_dir: Path, model, rows, info) -> None:
     meta = {"step": st["t"], "seed": st["seed"], "kind": st["kind"], "metrics": rows,
             "arch": info["arch"], "versions": info["versions"]}
     atomic_save_npz(run_dir / "checkpoint.npz", meta=meta, weights=st["weights"], periods=st["periods"])
+
+
+def _checkpoint_note(run_dir: Path) -> str:
+    """What a refused write leaves behind, read back from disk so that the claim is checked."""
+    if not (run_dir / "config.toml").is_file():
+        return "nothing was written; once the folder can be written, start the run again"
+    try:
+        _, meta = load_npz(run_dir / "checkpoint.npz")
+        kept = f"the last checkpoint (step {meta['step']}) is intact"
+    except Exception:  # missing or unreadable alike: there is nothing to promise
+        kept = "no checkpoint was written yet (resuming starts over)"
+    return f"{kept}; once the folder can be written, continue with: cortexsim resume {run_dir}"
 
 
 def _train(run_dir: Path, cfg: dict[str, Any], info: dict[str, Any], model, source, rows,
@@ -211,8 +259,9 @@ def _train(run_dir: Path, cfg: dict[str, Any], info: dict[str, Any], model, sour
         t = model.t_
         if rows and rows[-1]["step"] == t:
             return
-        sig = model.sigma_schedule(t) if hasattr(model, "sigma_schedule") else model.k_schedule(t)
-        eps = model.epsilon_schedule(t) if hasattr(model, "epsilon_schedule") else model.alpha_schedule(t)
+        sig = getattr(model, "sigma_schedule_", None) or model.k_schedule_
+        eps = getattr(model, "epsilon_schedule_", None) or model.alpha_schedule_
+        sig, eps = sig(t), eps(t)
         rows.append({"step": t, "sigma": round(sig, 6), "epsilon": round(eps, 6),
                      "quantization_error": round(model.quantization_error(eval_x), 6),
                      "topographic_error": round(model.topographic_error(eval_x), 6),
@@ -240,7 +289,7 @@ def _train(run_dir: Path, cfg: dict[str, Any], info: dict[str, Any], model, sour
                 record_metrics()
             if t % out["snapshot_every"] == 0 and t < n_total:
                 atomic_save_npz(run_dir / "snapshots" / f"weights_{t:09d}.npz",
-                                meta={**meta_base, "step": t}, weights=model.weights)
+                                meta={**meta_base, "step": t}, weights=model.weights_)
             stopping = stop_flag() or (stop_after is not None and t >= stop_after)
             if t % out["checkpoint_every"] == 0 or stopping or t == n_total:
                 _save_checkpoint(run_dir, model, rows, info)
@@ -253,7 +302,7 @@ def _train(run_dir: Path, cfg: dict[str, Any], info: dict[str, Any], model, sour
         info["status"] = "interrupted"
         atomic_write_json(run_dir / "run.json", info)
         raise RunInterrupted(run_dir, model.t_)
-    weights = model.weights
+    weights = model.weights_
     atomic_save_npz(run_dir / "weights.npz", meta={**meta_base, "step": model.t_}, weights=weights)
     _write_map_png(run_dir, weights, cfg, meta_base)
     info["status"] = "complete"
@@ -270,6 +319,7 @@ def _write_map_png(run_dir: Path, weights: np.ndarray, cfg: dict[str, Any], meta
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .analysis.pinwheels import find_pinwheels
     from .viz import plot_orientation_ocularity
 
     field = weights[..., 2] + 1j * weights[..., 3]
@@ -282,13 +332,12 @@ def _write_map_png(run_dir: Path, weights: np.ndarray, cfg: dict[str, Any], meta
     periodic = cfg["sheet"]["topology"] == "torus"
     od_map = od if np.ptp(od) > 1e-6 * (1 + np.abs(od).max()) else None
     try:
-        plot_orientation_ocularity(phi, q=q, od=od_map, ax=ax, periodic=periodic, title=title)
+        pinwheels = find_pinwheels(field, periodic=periodic)
     except CortexsimError as exc:
         # e.g. a sheet below the orientation threshold (q ~ 0): no pinwheels to
         # find, but the run is still complete and worth a picture
-        ax.clear()
-        plot_orientation_ocularity(phi, q=q, od=od_map, ax=ax, periodic=periodic, pinwheels=False,
-                                   title=f"{title}\n(pinwheels not drawn: {exc})")
+        pinwheels, title = None, f"{title}\n(pinwheels not drawn: {exc})"
+    plot_orientation_ocularity(phi, q=q, od=od_map, ax=ax, pinwheels=pinwheels, title=title)
     from .io import atomic_savefig
 
     atomic_savefig(fig, run_dir / "map.png", dpi=120, bbox_inches="tight",

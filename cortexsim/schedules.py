@@ -1,6 +1,6 @@
 """Learning-parameter schedules.
 
-The seed's eqs. [8] and [10] anneal the learning rate and the neighbourhood
+Schulten & Zeller's eqs. [8] and [10] anneal the learning rate and the neighbourhood
 width exponentially between an initial and a final value:
 
     eps(t)   = eps_i   * (eps_f   / eps_i)  ** (t / t_max)               [8]

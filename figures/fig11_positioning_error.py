@@ -1,28 +1,32 @@
 """Fig. 11: positioning error of the TRN + Jacobian controller against learning steps.
 
-Seed Fig. 11 (Hesselroth et al. 1994): the final error between gripper and
-target (camera pixels; 1 px ~ 3 mm) after a few hundred learning steps of a
-200-unit neural gas with per-unit Jacobians on the real SoftArm.  Here, on the
-simulated 3-DoF SoftArm with hysteresis, creep and drift on:
+Fig. 11 of Schulten & Zeller (after Hesselroth et al. 1994): the final error between
+gripper and target (camera pixels; 1 px ~ 3 mm) after a few hundred learning steps of
+a 200-unit neural gas with per-unit Jacobians (eqs. [2]-[3]) on the real SoftArm.
+Here, on the simulated 3-DoF SoftArm with hysteresis, creep and drift on:
 
 (a) error in pixels after the coarse move and the eq. [3] corrections, against
     learning steps, for no cooperation (units learn alone), cooperation (rank
     neighbourhood shrinking over training), and cooperation + averaging of the
     motor response over the 5 nearest units after training;
 (b) the same in millimetres (ground truth);
-(c) long-time drift (a drift 2x stronger and 6x faster than the preset's), with
-    3 corrections per movement: the trained map frozen, continued learning
-    (Widrow-Hoff rates floored at 0.3, cooperation range 3 ranks), and continued
-    learning plus a shared slow output offset (``shared_correction``); also
-    written alone to ``figures/output/fig11_drift.png``.  One seed, one drift
-    realisation: the several-seed comparison, with a monotone ageing of the
-    muscles besides, is ``figures/fig11_long_drift.py``.
+(c) long drift, from the long-drift experiment (``figures/fig11_long_drift.py``,
+    read through :func:`cortexsim.robot.experiments.drift_store.open_store`): the
+    preset's gain wander plus a slow muscle ageing over 480 movements (~80 simulated
+    minutes), targets the drifted arm can reach, the full controller, 5 seeds: the
+    600-step maps frozen versus learning theta and a shared offset during use.
+    The panel is left out while the long-drift runs are missing from ``--out``.
 
-The controller is the preset's (``scenes/robot_trn.toml``): up to 10 corrections with
-the adaptive gain (``backtrack``); the dotted line in (a) is the 1 px goal.
+``fig11_positioning_error_strong_drift.png``: a single-seed run under a drift 2x
+stronger and 6x faster than the preset's, 3 corrections per movement (the map frozen,
+continued learning with Widrow-Hoff rates floored at 0.3, and the same plus a shared
+slow output offset), simulated here (``--drift-moves``, ``--drift-only``).
 
-Usage: ``python figures/fig11_positioning_error.py [--seeds 2] [--steps 600] [--quick]``.
-Results are cached in ``figures/output/fig11_positioning_error.json``
+The controller is the preset's (``robot_trn``): up to 10 corrections with the adaptive
+gain (``backtrack``); the dotted line in (a) is the 1 px goal.
+
+Usage: ``python figures/fig11_positioning_error.py [--seeds 2] [--steps 600] [--quick] [--out DIR]``.
+The simulated curves are kept in the figure's JSON, ``<out>/fig11_positioning_error.json``
 (``--replot`` draws from it without simulating).
 """
 
@@ -30,28 +34,24 @@ from __future__ import annotations
 
 import argparse
 import copy
-import json
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from cortexsim.io import atomic_savefig
+from cortexsim.io import versions
+from cortexsim.robot.controllers import build_controller, load_settings, make_plant, make_targets
+from cortexsim.robot.controllers.evaluation import evaluate_controller
+from cortexsim.robot.controllers.training import trial_rngs
+from cortexsim.robot.experiments.drift_store import open_store
+from cortexsim.viz.figure_output import figure_name, figure_parser, load, save
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-
-from cortexsim.io import atomic_write_json, versions  # noqa: E402
-from robot.controllers import build_controller, load_settings, make_plant, make_targets  # noqa: E402
-from robot.controllers.evaluation import evaluate_controller  # noqa: E402
-from robot.controllers.training import trial_rngs  # noqa: E402
-
-OUT = ROOT / "figures" / "output"
-PRESET = ROOT / "scenes" / "robot_trn.toml"
+NAME = figure_name(__file__)
+PRESET = "robot_trn"
 AVERAGE = 5
-# Panel (c): the preset's drift (std 0.03, 1800 s) made 2x stronger and 6x faster, so that
-# a few hundred movements span several correlation times.
+# The strong-drift run: the preset's drift (std 0.03, 1800 s) made 2x stronger and 6x faster,
+# so that a few hundred movements span several correlation times.
 DRIFT_STD, DRIFT_TIME = 0.06, 300.0
 
 
@@ -103,7 +103,7 @@ DRIFT_CORRECTIONS = 3   # few corrections, so that the map's own accuracy shows
 
 def drift_experiment(settings: dict, controller_state: dict, seed: int, n_moves: int) -> dict:
     """Frozen versus continued learning under strong, fast drift, on identical arms and targets."""
-    from robot.controllers.trn import TRNController
+    from cortexsim.robot.controllers.trn import TRNController
 
     drifty = copy.deepcopy(settings)
     drifty["arm_preset"]["drift"].update(stationary_std=DRIFT_STD, time_constant=DRIFT_TIME)
@@ -165,7 +165,9 @@ def _band(ax, x, runs, key, label, color, style="-"):
 DRIFT_COLORS = {"frozen": "tab:gray", "learning": "tab:blue", "learning + shared offset": "tab:purple"}
 
 
-def drift_panel(ax, drift: dict, window: int = 20) -> None:
+def strong_drift_panel(ax, drift: dict, window: int = 20) -> None:
+    """The single-seed strong-drift run: running means of the error against simulated time."""
+    window = min(window, *(len(d["final_px"]) for d in drift.values()))
     for mode, d in drift.items():
         color = DRIFT_COLORS.get(mode, "k")
         t = np.array(d["time_s"]) / 60.0
@@ -178,31 +180,92 @@ def drift_panel(ax, drift: dict, window: int = 20) -> None:
     ax.set_yscale("log")
     ax.set_xlabel("simulated time under strong drift (min)")
     ax.set_ylabel(f"error (px), running mean of {window} movements")
-    ax.set_title(f"(c) drift (std {DRIFT_STD}, {DRIFT_TIME:.0f} s): frozen vs continued learning")
+    ax.set_title(f"strong drift (std {DRIFT_STD}, {DRIFT_TIME:.0f} s), one seed: frozen vs continued learning")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
 
 
-def plot_drift(results: dict, path: Path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
+#: panel (c): the long-drift modes drawn, with their colours and legend names
+LONG_DRIFT_MODES = {"frozen": ("tab:gray", "frozen map"),
+                    "learning theta only + shared offset": ("tab:green", "learning θ + shared offset")}
+
+
+def long_drift_data(out: Path) -> dict | None:
+    """Panel (c)'s data from the long-drift store in ``out``: the longest run of the ``slow``
+    condition with the full controller and reachable targets, and the no-drift reference
+    (``none``, full controller, frozen) of the same maps; None when the store has none."""
+    from cortexsim.robot.experiments import drift
+
+    store = open_store(out)
+    found = list(store.select(condition="slow", corrections="preset", targets="reachable"))
+    if not found:
+        return None
+    key, runs = max(found, key=lambda kr: kr[0].moves)
+    modes = {m: runs[m] for m in LONG_DRIFT_MODES if m in runs}
+    if not modes:
+        return None
+    summaries = {m: {s: drift.summary(r) for s, r in seeds.items()} for m, seeds in modes.items()}
+    ref = [r for k, r in store.select(condition="none", corrections="preset") if "frozen" in r]
+    ref_h = None
+    if ref:
+        frozen = max(ref, key=lambda r: len(next(iter(r["frozen"].values()))["final_px"]))["frozen"]
+        ref_h = float(np.mean([drift.summary(r)["final_second_half"] for r in frozen.values()]))
+    block = min(drift.BLOCK, max(1, key.moves // 4))       # 20 movements; fewer for a --quick run
+    return {"key": vars(key), "runs": modes, "block": block, "no_drift_final_second_half": ref_h,
+            "final_second_half": {m: {str(s): v["final_second_half"] for s, v in ss.items()}
+                                  for m, ss in summaries.items()},
+            "coarse_second_half": {m: {str(s): v["coarse_second_half"] for s, v in ss.items()}
+                                   for m, ss in summaries.items()}}
+
+
+def long_drift_panel(ax, data: dict) -> None:
+    """Block means over the seeds (band: min..max) of the error after the coarse move (dotted)
+    and at the end of the movement (solid), against simulated time."""
+    from cortexsim.robot.experiments.drift import describe
+
+    block = data["block"]
+
+    def blocks(v):
+        a = np.array(v, float)[: len(v) // block * block].reshape(-1, block)
+        with np.errstate(all="ignore"):
+            return np.array([np.nanmean(b) if np.isfinite(b).any() else np.nan for b in a])
+
+    for mode, seeds in data["runs"].items():
+        color, label = LONG_DRIFT_MODES[mode]
+        t = np.mean([blocks(r["time_s"]) for r in seeds.values()], axis=0) / 60.0
+        for key, style in (("coarse_px", ":"), ("final_px", "-")):
+            y = np.array([blocks(r[key]) for r in seeds.values()])
+            mean = np.nanmean(y, axis=0)
+            if key == "final_px":
+                h = np.mean(list(data["final_second_half"][mode].values()))
+                name = f"{label}, end of movement (2nd half {h:.2f} px)"
+            else:
+                h = np.mean(list(data["coarse_second_half"][mode].values()))
+                name = f"{label}, coarse move (2nd half {h:.1f} px)"
+            ax.plot(t, mean, style, color=color, marker="o" if key == "final_px" else None, ms=3, label=name)
+            if len(seeds) > 1 and key == "final_px":
+                ax.fill_between(t, np.nanmin(y, axis=0), np.nanmax(y, axis=0), color=color, alpha=0.15, lw=0)
+    if data["no_drift_final_second_half"] is not None:
+        ax.axhline(data["no_drift_final_second_half"], color="k", ls="--", lw=1,
+                   label=f"frozen, no drift ({data['no_drift_final_second_half']:.2f} px)")
+    ax.axhline(1.0, color="k", lw=0.8, ls=":")
+    ax.set_yscale("log")
+    k = data["key"]
+    n = len(next(iter(data["runs"].values())))
+    ax.set_ylim(0.2, 500)     # room for the legend above the coarse-move curves
+    ax.set_xlabel("simulated time under drift (min)")
+    ax.set_ylabel(f"error (px), block means of {block} movements")
+    ax.set_title(f"(c) long drift: {describe(k['condition'])}\n{k['moves']} movements, reachable targets, "
+                 f"full controller, {n} seed{'s' if n > 1 else ''}", fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+
+
+def plot(results: dict, long_drift: dict | None):
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    drift_panel(ax, results["drift"])
-    fig.tight_layout()
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(path)
-
-
-def plot(results: dict, path: Path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    has_drift = "drift" in results
-    fig, axes = plt.subplots(1, 3 if has_drift else 2, figsize=(15 if has_drift else 10, 4.2))
+    panels = 3 if long_drift else 2
+    fig, axes = plt.subplots(1, panels, figsize=(5 * panels, 4.2))
     x = results["checkpoints"]
     for ax, unit in zip(axes[:2], ("px", "mm")):
         _band(ax, x, results["runs"]["none"], unit, "no cooperation", "tab:red")
@@ -217,47 +280,84 @@ def plot(results: dict, path: Path) -> None:
     axes[0].legend(fontsize=8)
     axes[0].set_title("(a) gripper-target error, camera pixels")
     axes[1].set_title("(b) ground truth, millimetres")
-    if has_drift:
-        drift_panel(axes[2], results["drift"])
+    if long_drift:
+        long_drift_panel(axes[2], long_drift)
     axes[0].text(x[-1], 1.05, "1 px", ha="right", va="bottom", fontsize=8)
     n = len(results["seeds"])
     fig.suptitle(f"Fig. 11 -- TRN + Jacobians on the simulated SoftArm (hysteresis, creep, drift on; "
                  f"{n} seed{'s' if n > 1 else ''}, {results['n_targets']} held-out targets)", fontsize=10)
     fig.tight_layout()
-    atomic_savefig(fig, path, dpi=110)
+    return fig
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def plot_strong_drift(results: dict):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    strong_drift_panel(ax, results["drift"])
+    fig.tight_layout()
+    return fig
+
+
+def headline(results: dict) -> dict:
+    """The mean errors after training, per seed, as the README and fig_kohonen_control quote them."""
+    out = {"steps": results["steps"]}
+    for name, coop, suffix in (("no cooperation", "none", ""), ("cooperation", "rank", ""),
+                               ("cooperation + averaging", "rank", "_avg")):
+        runs = results["runs"][coop]
+        for unit in ("px", "mm"):
+            vals = [r[f"{unit}{suffix}"][-1] for r in runs]
+            out.setdefault(name, {})[unit] = vals
+            out[name][f"{unit}_mean"] = float(np.nanmean(vals))
+    return out
+
+
+#: keys of the figure's record that are provenance, not simulated results
+RECORD_KEYS = ("figure", "image", "config", "seed", "backend", "versions", "headline", "long_drift",
+               "part_of")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = figure_parser(__file__, __doc__, "1 seed, 20 steps, 4 targets, 10 strong-drift moves")
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--steps", type=int, default=600)
     ap.add_argument("--targets", type=int, default=20, help="held-out targets per evaluation")
-    ap.add_argument("--drift-moves", type=int, default=300)
-    ap.add_argument("--quick", action="store_true", help="1 seed, 60 steps, 8 targets, 30 drift moves")
-    ap.add_argument("--replot", action="store_true", help="draw from the cached JSON")
+    ap.add_argument("--drift-moves", type=int, default=300, help="movements of the strong-drift run")
+    ap.add_argument("--replot", action="store_true", help="draw from the figure's JSON")
     ap.add_argument("--drift-only", action="store_true",
-                    help="retrain one cooperative map and redo panel (c) into the cached JSON")
-    args = ap.parse_args()
+                    help="retrain one cooperative map and redo the strong-drift run into the figure's JSON")
+    args = ap.parse_args(argv)
     if args.quick:
-        args.seeds, args.steps, args.targets, args.drift_moves = 1, 60, 8, 30
-    cache = OUT / "fig11_positioning_error.json"
-    if args.replot:
-        results = json.loads(cache.read_text())
-    elif args.drift_only:
-        results = json.loads(cache.read_text())
+        args.seeds, args.steps, args.targets, args.drift_moves = 1, 20, 4, 10
+    if args.replot or args.drift_only:
+        rec = load(NAME, args.out)
+        if rec is None:
+            raise SystemExit(f"{args.out / NAME}.json: nothing to replot; simulate first")
+        results = {k: v for k, v in rec.items() if k not in RECORD_KEYS}
+        results["versions"] = results.pop("simulated_with", rec.get("versions"))
+    if args.drift_only:
         s = load_settings(PRESET)
         s["controller"]["n_steps"] = results["steps"]
         curve = learning_curve(s, 0, [results["steps"]], 5, averaging=False)
         results["drift"] = drift_experiment(s, curve["final_state"].get_state(), 0, args.drift_moves)
         results["drift_params"] = {"stationary_std": DRIFT_STD, "time_constant": DRIFT_TIME}
-        atomic_write_json(cache, results)
-    else:
+        results["versions"] = versions()
+    elif not args.replot:
         results = simulate(args)
-        atomic_write_json(cache, results)
-    plot(results, OUT / "fig11_positioning_error.png")
-    if "drift" in results and isinstance(results["drift"], dict) and "frozen" in results["drift"]:
-        plot_drift(results, OUT / "fig11_drift.png")
-    log(f"wrote {OUT / 'fig11_positioning_error.png'}")
+    long_drift = long_drift_data(args.out)
+    meta = {"config": {"preset": PRESET, "steps": results["steps"], "n_targets": results["n_targets"],
+                       "controller": "the record's 'controller'"}, "seed": results["seeds"],
+            "headline": headline(results),
+            "long_drift": None if long_drift is None else {k: v for k, v in long_drift.items() if k != "runs"}}
+    sim = {k: v for k, v in results.items() if k != "versions"}
+    save(plot(results, long_drift), NAME, {**meta, **sim, "simulated_with": results["versions"]}, args.out)
+    log(f"wrote {args.out / NAME}.png")
+    if isinstance(results.get("drift"), dict) and "frozen" in results["drift"]:
+        save(plot_strong_drift(results), f"{NAME}_strong_drift",
+             {"part_of": NAME, "config": meta["config"], "seed": 0,
+              "drift_params": {"stationary_std": DRIFT_STD, "time_constant": DRIFT_TIME,
+                               "corrections": DRIFT_CORRECTIONS}}, args.out)
+        log(f"wrote {args.out / NAME}_strong_drift.png")
     return 0
 
 

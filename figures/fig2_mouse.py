@@ -1,4 +1,4 @@
-"""Seed Fig. 2: a "computer mouse" maps a room with obstacles and plans a path.
+"""Fig. 2 of Schulten & Zeller: a "computer mouse" maps a room with obstacles and plans a path.
 
 The mouse explores by random walk; its successive positions train a topology
 representing network (neural gas + competitive Hebbian rule, 600 units).  The
@@ -7,36 +7,34 @@ shortest path from the mouse (lower left) to the target (circle): Dijkstra on
 the graph, shortened by string-pulling inside the graph's triangles.  The
 length is compared with the true shortest path (visibility graph).
 
-    PYTHONPATH=. python figures/fig2_mouse.py [--seed 0] [--out figures/output]
+    python figures/fig2_mouse.py [--seed 0] [--units 600] [--steps 300000] [--quick] [--out DIR]
 """
 
 from __future__ import annotations
-
-import argparse
-from pathlib import Path
 
 import numpy as np
 
 from cortexsim.graph import path_length, shortest_path, smooth_path
 from cortexsim.manifolds import MouseRoom
 from cortexsim.models.trn import TopologyRepresentingNetwork
+from cortexsim.viz.figure_output import figure_name, figure_parser, save
+
+NAME = figure_name(__file__)
 
 START, TARGET = np.array([0.05, 0.05]), np.array([0.92, 0.92])
 
 
-def main() -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
+def main(argv: list[str] | None = None) -> int:
     import matplotlib.pyplot as plt
     from matplotlib.patches import Circle, Rectangle
 
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = figure_parser(__file__, __doc__, "60 units, 5,000 steps")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--units", type=int, default=600)
     ap.add_argument("--steps", type=int, default=300_000)
-    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "output")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
+    if args.quick:
+        args.units, args.steps = 60, 5_000
 
     room = MouseRoom()
     walk = room.random_walk(args.steps, np.random.default_rng(args.seed), step=0.05, start=START)
@@ -46,10 +44,16 @@ def main() -> None:
     path, graph_len = shortest_path(w, e, START, TARGET)
     route = smooth_path(w, e, np.vstack([START, w[path], TARGET]))
     true_len = room.shortest_path_length(START, TARGET)
-    crossing = sum(not room.segment_is_free(w[i], w[j]) for i, j in e)
+    crossing = int(sum(not room.segment_is_free(w[i], w[j]) for i, j in e))
+    graph_free = bool(room.path_is_free(np.vstack([START, w[path], TARGET])))
+    numbers = {"edges": int(len(e)), "edges_crossing_an_obstacle": crossing, "true_path_length": float(true_len),
+               "graph_path_length": float(graph_len), "graph_path_ratio": float(graph_len / true_len),
+               "graph_path_free": graph_free, "smoothed_path_length": float(path_length(route)),
+               "smoothed_path_ratio": float(path_length(route) / true_len),
+               "smoothed_path_free": bool(room.path_is_free(route))}
     print(f"{len(e)} edges, {crossing} crossing an obstacle")
     print(f"true shortest path {true_len:.4f}; graph path {graph_len:.4f} "
-          f"(ratio {graph_len / true_len:.3f}, free: {room.path_is_free(np.vstack([START, w[path], TARGET]))}); "
+          f"(ratio {graph_len / true_len:.3f}, free: {graph_free}); "
           f"smoothed {path_length(route):.4f} (ratio {path_length(route) / true_len:.3f}, "
           f"free: {room.path_is_free(route)})")
 
@@ -63,7 +67,7 @@ def main() -> None:
         ax.set_xticks([])
         ax.set_yticks([])
     axes[0].plot(*walk[:20_000].T, lw=0.3, color="tab:blue")
-    axes[0].set_title("random walk of the mouse (first 20,000 of "
+    axes[0].set_title(f"random walk of the mouse (first {min(20_000, len(walk)):,} of "
                       f"{len(walk):,} positions)", fontsize=10)
     seg = w[e]
     axes[1].plot(seg[:, :, 0].T, seg[:, :, 1].T, color="0.55", lw=0.4)
@@ -76,10 +80,12 @@ def main() -> None:
     axes[1].set_title(f"learned graph ({args.units} units); path {path_length(route):.3f} "
                       f"vs true {true_len:.3f}", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.97))
-    args.out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.out / "fig2_mouse.png", dpi=110)
-    print(f"wrote {args.out / 'fig2_mouse.png'}")
+    save(fig, NAME, {"config": {"units": args.units, "steps": args.steps, "walk_step": 0.05,
+                                "start": START.tolist(), "target": TARGET.tolist()},
+                     "seed": args.seed, **numbers}, args.out)
+    print(f"wrote {args.out / NAME}.png")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -1,17 +1,16 @@
-"""Seed Fig. 3: a topology representing network on a box, a rectangle, a line and a circle.
+"""Fig. 3 of Schulten & Zeller: a topology representing network on a box, a rectangle, a line and a circle.
 
-200 units, neural gas + competitive Hebbian rule, shown initially and after
-5,000, 10,000, 15,000, 25,000 and 40,000 steps; prints the mean degree per
-part (a tetrahedral foam > a carpet of triangles > chains of degree 2) and
-the edge precision/recall against the induced Delaunay graph.
+200 units learn the manifold by the neural gas (Martinetz & Schulten's rank-ordered
+update) and the competitive Hebbian rule (an edge between the two units nearest each
+sample), shown initially and after 5,000, 10,000, 15,000, 25,000 and 40,000 steps.
+The graph's mean degree follows each part's dimension (a tetrahedral foam in the box >
+a carpet of triangles on the rectangle > chains of degree 2 on the line and circle);
+its edges are compared with the induced Delaunay graph (precision and recall).
 
-    PYTHONPATH=. python figures/fig3_trn_manifold.py [--seed 0] [--out figures/output]
+    python figures/fig3_trn_manifold.py [--seed 0] [--quick] [--out DIR]
 """
 
 from __future__ import annotations
-
-import argparse
-from pathlib import Path
 
 import numpy as np
 
@@ -19,8 +18,11 @@ from cortexsim.graph import (edge_precision_recall, graph_topographic_error,
                              induced_delaunay_edges, mean_degree)
 from cortexsim.manifolds import HeterogeneousManifold
 from cortexsim.models.trn import TopologyRepresentingNetwork
+from cortexsim.viz.figure_output import figure_name, figure_parser, save
 
+NAME = figure_name(__file__)
 SNAPSHOTS = (0, 5_000, 10_000, 15_000, 25_000, 40_000)
+UNITS = 200
 
 
 def draw_manifold(ax, man: HeterogeneousManifold) -> None:
@@ -38,53 +40,87 @@ def draw_manifold(ax, man: HeterogeneousManifold) -> None:
     ax.plot(np.full_like(phi, c[0]), c[1] + r * np.cos(phi), c[2] + r * np.sin(phi), color="0.75", lw=0.6)
 
 
-def main() -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "output")
-    args = ap.parse_args()
-
-    man = HeterogeneousManifold()
-    trn = TopologyRepresentingNetwork(200, n_steps=SNAPSHOTS[-1], random_state=args.seed)
-    trn._start(man)  # fit() without the training: the snapshots train in stages
-    fig = plt.figure(figsize=(18, 6.5))
-    for k, t in enumerate(SNAPSHOTS):
+def train(man: HeterogeneousManifold, seed: int, snapshots: tuple[int, ...], units: int = UNITS) -> list[dict]:
+    """The network at each snapshot: step, units, edges and the mean degree per part."""
+    trn = TopologyRepresentingNetwork(units, n_steps=snapshots[-1], random_state=seed)
+    trn.initialize(man)  # fit() without the training: the snapshots train in stages
+    out = []
+    for t in snapshots:
         trn.train_steps(man, t - trn.t_)
         w, e = trn.cluster_centers_, trn.edges_
-        ax = fig.add_subplot(2, 3, k + 1, projection="3d")
+        part = man.part_of(w)
+        deg = {name: {"mean_degree": float(mean_degree(e, units, np.flatnonzero(part == p))),
+                      "units": int((part == p).sum())} for p, name in enumerate(man.part_names)}
+        print(f"t = {t:6,d}  mean degree: " + "  ".join(f"{n} {d['mean_degree']:5.2f} ({d['units']:3d} units)"
+                                                       for n, d in deg.items()))
+        out.append({"t": t, "w": w, "e": e, "part": part, "degree": deg})
+    return out
+
+
+def draw(man: HeterogeneousManifold, snaps: list[dict], units: int, azim: float = -66, elev: float = 24,
+         zoom: float = 0.93):
+    """Six panels in three rows of two.
+
+    A 3-D axes draws into a square, and the manifold (6.1 x 1.1 x 1.1) is a long
+    strip: each panel's square is as wide as its cell and overlaps the rows above
+    and below (transparent, axes off), so that the strip fills the cell's width.
+    """
+    import matplotlib.pyplot as plt
+
+    cols, rows, width, row_h, top, label = 2, 3, 13.0, 2.95, 0.55, 0.3
+    height = rows * row_h + top
+    fig = plt.figure(figsize=(width, height))
+    side = width / cols
+    for k, s in enumerate(snaps):
+        r, c = divmod(k, cols)
+        cx, cy = (c + 0.5) * side, height - top - (r + 0.5) * row_h - label / 2
+        ax = fig.add_axes(((cx - side / 2) / width, (cy - side / 2) / height, side / width, side / height),
+                          projection="3d")
+        ax.set_facecolor("none")
         draw_manifold(ax, man)
-        seg = w[e]
-        for s in seg:
-            ax.plot(s[:, 0], s[:, 1], s[:, 2], color="k", lw=0.5)
-        ax.scatter(w[:, 0], w[:, 1], w[:, 2], s=6, color="tab:red", depthshade=False)
-        ax.set_title(f"t = {t:,}  ({len(e)} edges)", fontsize=11, y=0.8)
+        w, e = s["w"], s["e"]
+        for sg in w[e]:
+            ax.plot(sg[:, 0], sg[:, 1], sg[:, 2], color="k", lw=0.5)
+        ax.scatter(w[:, 0], w[:, 1], w[:, 2], s=8, color="tab:red", depthshade=False)
         ax.set_xlim(0, 6.1)
         ax.set_ylim(-0.05, 1.05)
         ax.set_zlim(-0.05, 1.05)
-        ax.set_box_aspect((6.1, 1.1, 1.1), zoom=1.1)
-        ax.view_init(elev=30, azim=-58)
+        ax.set_box_aspect((6.1, 1.1, 1.1), zoom=zoom)
+        ax.view_init(elev=elev, azim=azim)
         ax.set_axis_off()
-        part = man.part_of(w)
-        deg = "  ".join(f"{name} {mean_degree(e, 200, np.flatnonzero(part == p)):5.2f} ({(part == p).sum():3d} units)"
-                        for p, name in enumerate(man.part_names))
-        print(f"t = {t:6,d}  mean degree: {deg}")
-    x = man.sample(400_000, np.random.default_rng(12345))
+        fig.text((c * side + 0.3) / width, (height - top - r * row_h) / height, f"t = {s['t']:,}  ({len(e)} edges)",
+                 fontsize=11, va="top")
+    fig.suptitle(f"Topology representing network (neural gas + competitive Hebbian rule), {units} units: "
+                 "box, rectangle, line, circle", fontsize=12, y=1 - 0.2 / height)
+    return fig
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = figure_parser(__file__, __doc__, "50 units, snapshots up to 2,000 steps, 20,000 test samples")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    units, snapshots, n_test = UNITS, SNAPSHOTS, 400_000
+    if args.quick:
+        units, snapshots, n_test = 50, (0, 250, 500, 1000, 1500, 2000), 20_000
+
+    man = HeterogeneousManifold()
+    snaps = train(man, args.seed, snapshots, units)
+    last = snaps[-1]
+    w, e, part = last["w"], last["e"], last["part"]
+    x = man.sample(n_test, np.random.default_rng(12345))
     p, r = edge_precision_recall(e, induced_delaunay_edges(w, x))
     cross = int(np.sum(part[e[:, 0]] != part[e[:, 1]]))
     te = graph_topographic_error(w, e, x[:100_000])
     print(f"against the induced Delaunay graph: precision {p:.3f}, recall {r:.3f}; "
           f"edges between parts {cross}; topographic error {te:.4f}")
-    fig.suptitle("Topology representing network (neural gas + competitive Hebbian rule), 200 units", y=0.98)
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.95, wspace=0, hspace=0)
-    args.out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.out / "fig3_trn_manifold.png", dpi=110)
-    print(f"wrote {args.out / 'fig3_trn_manifold.png'}")
+    save(draw(man, snaps, units), NAME,
+         {"config": {"units": units, "snapshots": list(snapshots), "test_samples": n_test, "test_seed": 12345},
+          "seed": args.seed, "edge_precision": float(p), "edge_recall": float(r), "edges_between_parts": cross,
+          "topographic_error": float(te),
+          "snapshots": [{"t": s["t"], "edges": int(len(s["e"])), "parts": s["degree"]} for s in snaps]}, args.out)
+    print(f"wrote {args.out / NAME}.png")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -2,33 +2,44 @@
 
 Usage::
 
-    python figures/fig5_hierarchy_images.py
+    python figures/fig5_hierarchy_images.py [--only hierarchy|images] [--quick] [--out DIR]
 
-Writes to ``figures/output/``:
+Writes to ``--out`` (default ``figures/output/``), each picture with its JSON record:
 
-* ``fig5_hierarchy.png``  ocular dominance z = +-z0 on a 32x32 torus, annealed from random
+* ``fig5_hierarchy_images_hierarchy.png``  ocular dominance z = +-z0 on a 32x32 torus, annealed from random
   weights (sigma_h 6 -> 1): z0 = 3 against an (x, y) extent of 32 (columns inside one
   retinotopic map)
   and z0 = 12 larger than the (x, y) extent 8 (the map splits into sub-maps at
   z = -z0 and z = +z0, each filling (x, y)), with the detected sub-maps;
-* ``fig5_images.png``     the anisotropy spread sigma of local features of scikit-image's
-  natural images and of a pointillist (isotropic) image, the orientation order
-  parameter of maps trained on them, on the q / q* axis of the orientation sweep
-  (``runs/fig5_sweeps/orientation``, from fig5_phase_transition.py, when present);
-* ``fig5_hierarchy_images.json`` the numbers.
+* ``fig5_hierarchy_images_images.png``  the anisotropy spread sigma of local features of
+  scikit-image's natural images and of a pointillist (isotropic) image, the orientation
+  order parameter of maps trained on them, on the q / q* axis of the orientation sweep
+  of ``fig5_phase_transition.py`` (drawn when that sweep is there: :func:`orientation_sweep`).
 """
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
+from cortexsim.viz.figure_output import figure_name, figure_parser, save, work_dir
 
-ROOT = Path(__file__).resolve().parents[1]
-OUTPUT = ROOT / "figures" / "output"
+NAME = figure_name(__file__)
 SIGMA_H = 2.0
 GAIN = 6.0  # lattice units per unit anisotropy: q_eff = GAIN * sigma
+STEPS = {"hierarchy": 200_000, "images": 100_000}
+QUICK_STEPS = {"hierarchy": 4_000, "images": 2_000}
+
+
+def orientation_sweep(out: Path, quick: bool) -> list[dict]:
+    """The finished points of ``fig5_phase_transition.py``'s orientation sweep (its work folder,
+    ``runs/fig5_phase_transition/orientation``), or [] while that sweep has not been run."""
+    from cortexsim.sweeps.table import read_table
+
+    table = work_dir(Path(__file__).with_name("fig5_phase_transition.py"), out, quick) / "orientation" / "results.csv"
+    if not table.is_file():
+        return []
+    return [r for r in read_table(table) if r["status"] == "complete"]
 
 
 def train(source, seed: int, sigma=(6.0, 1.0), epsilon=(0.3, 0.02), steps=200_000, init="random"):
@@ -37,10 +48,11 @@ def train(source, seed: int, sigma=(6.0, 1.0), epsilon=(0.3, 0.02), steps=200_00
     m = cortexsim.SOM(shape=(32, 32), sigma=sigma, epsilon=epsilon, n_steps=steps, init=init,
                       random_state=seed, arch="cpu")
     m.fit(source)
-    return m.weights
+    return m.weights_
 
 
-def hierarchy_panel() -> dict:
+def hierarchy_panel(steps: int):
+    """The normal and the inverted hierarchy: the figure and its numbers."""
     import matplotlib.pyplot as plt
 
     from cortexsim.analysis.hierarchy import find_submaps
@@ -50,7 +62,7 @@ def hierarchy_panel() -> dict:
     fig, axes = plt.subplots(2, 3, figsize=(12, 8), constrained_layout=True)
     out = {}
     for i, (title, (extent, z0)) in enumerate(cases.items()):
-        w = train(CorticalFeatures(extent=(extent, extent), q=0.001, z=z0, z_mode="binary"), seed=0)
+        w = train(CorticalFeatures(extent=(extent, extent), q=0.001, z=z0, z_mode="binary"), seed=0, steps=steps)
         sm = find_submaps(w, (extent, extent), component=4)
         out[title] = {"extent": extent, "z0": z0, "count": sm.count, "levels": sm.levels.tolist(),
                       "sizes": sm.size.tolist(), "coverage": sm.coverage.tolist(),
@@ -68,12 +80,11 @@ def hierarchy_panel() -> dict:
             a.set_yticks([])
     fig.suptitle("Inverted hierarchy: with the z spread beyond the (x, y) extent the map splits into "
                  "sub-maps r → (x, y, z_n)")
-    fig.savefig(OUTPUT / "fig5_hierarchy.png", dpi=100)
-    plt.close(fig)
-    return out
+    return fig, out
 
 
-def images_panel() -> dict:
+def images_panel(steps: int, sweep: list[dict]):
+    """Image features on the phase diagram: the figure and its numbers."""
     import matplotlib.pyplot as plt
 
     from cortexsim.analysis import order_parameters as op
@@ -84,16 +95,12 @@ def images_panel() -> dict:
     res = {}
     for name, imgs in sets.items():
         src = ImageFeatures(imgs, extent=(32.0, 32.0), gain=GAIN)
-        w = train(src, seed=0, sigma=SIGMA_H, epsilon=0.05, steps=100_000, init="retinotopic")
+        w = train(src, seed=0, sigma=SIGMA_H, epsilon=0.05, steps=steps, init="retinotopic")
         res[name] = {"sigma": src.sigma, "q_eff": src.q_effective, "q_over_q_star": src.q_effective / q_star,
                      "q_rms": op.columnar_rms(op.columnar_field(w, (2, 3)))}
     fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
-    table = ROOT / "runs" / "fig5_sweeps" / "orientation" / "results.csv"
-    if table.is_file():
-        from cortexsim.sweeps.table import read_table
-
-        rows = [r for r in read_table(table) if r["status"] == "complete"]
-        ax.plot([r["features.q"] / q_star for r in rows], [r["q_rms"] for r in rows], "o", ms=3, color="0.6",
+    if sweep:
+        ax.plot([r["features.q"] / q_star for r in sweep], [r["q_rms"] for r in sweep], "o", ms=3, color="0.6",
                 label="sweep: fixed q (fig5_phase_transition)")
     for k, (name, r) in enumerate(res.items()):
         ax.plot(r["q_over_q_star"], r["q_rms"], "*", ms=14, color=f"C{k + 1}",
@@ -103,29 +110,27 @@ def images_panel() -> dict:
     ax.set_ylabel("rms of the orientation components")
     ax.set_title(f"Maps trained on local image features (gain {GAIN:g}, σ_h = {SIGMA_H:g}, 32×32)")
     ax.legend(fontsize=8)
-    fig.savefig(OUTPUT / "fig5_images.png", dpi=110)
-    plt.close(fig)
-    return res
+    return fig, res
 
 
 def main(argv: list[str] | None = None) -> int:
-    import argparse
+    import json
 
-    import matplotlib
-
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--only", choices=("hierarchy", "images"), help="redo one panel (the other is kept from the JSON)")
+    ap = figure_parser(__file__, __doc__, f"SOM steps {QUICK_STEPS}")
+    ap.add_argument("--only", choices=("hierarchy", "images"), help="redo one panel")
     args = ap.parse_args(argv)
-    matplotlib.use("Agg")
-    OUTPUT.mkdir(parents=True, exist_ok=True)
-    path = OUTPUT / "fig5_hierarchy_images.json"
-    out = json.loads(path.read_text()) if args.only and path.is_file() else {}
+    steps = QUICK_STEPS if args.quick else STEPS
+    config = {"sheet": [32, 32], "sigma_h_images": SIGMA_H, "gain": GAIN, "steps": steps}
     if args.only in (None, "hierarchy"):
-        out["hierarchy"] = hierarchy_panel()
+        fig, out = hierarchy_panel(steps["hierarchy"])
+        save(fig, f"{NAME}_hierarchy", {"config": config, "seed": 0, "hierarchy": out}, args.out, dpi=100)
+        print(json.dumps(out, indent=2))
     if args.only in (None, "images"):
-        out["images"] = images_panel()
-    print(json.dumps(out, indent=2))
-    (OUTPUT / "fig5_hierarchy_images.json").write_text(json.dumps(out, indent=2) + "\n")
+        sweep = orientation_sweep(args.out, args.quick)
+        fig, res = images_panel(steps["images"], sweep)
+        save(fig, f"{NAME}_images", {"config": config, "seed": 0, "sweep_points": len(sweep), "images": res},
+             args.out)
+        print(json.dumps(res, indent=2))
     return 0
 
 

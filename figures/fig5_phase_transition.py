@@ -2,45 +2,47 @@
 
 Usage::
 
-    python figures/fig5_phase_transition.py [--seeds 2] [--steps 100000] [--num-cpus 2]
+    python figures/fig5_phase_transition.py [--seeds 2] [--steps 100000] [--num-cpus 2] [--quick] [--out DIR]
     python figures/fig5_phase_transition.py --growth-only   # just the linear-stability runs
 
-Runs three sweeps on a local Ray cluster (cached in ``runs/fig5_sweeps/<case>``;
+Runs three sweeps on a local Ray cluster (kept in ``runs/fig5_phase_transition/<case>``;
 rerunning resumes them) with sigma_h = 2 on a 32x32 torus, started flat:
 
 * ``buckling``    2-D -> 3-D: z uniform on [-s, s]        theory s* = sqrt(3e/2) sigma_h
 * ``orientation`` 5-D model, orientation specificity q    theory q* = sqrt(e) sigma_h
 * ``ocular``      5-D model, binary ocular dominance z    theory z* = sqrt(e/2) sigma_h
 
-and writes to ``figures/output/``:
+and writes to ``--out`` (default ``figures/output/``), each picture with its JSON record:
 
 * ``fig5_phase_transition.png``  order parameter and fluctuation variance against p/p*
   with the theory's threshold, the fitted amplitude law and the 1/(p*^2 - p^2) law;
-* ``fig5_wavelength.png``        per-mode critical variances from the fluctuations
-  below threshold, with the theory's 1/g(k) and the measured critical wavelength;
-* ``fig5_growth_rate.png``       the flat state's linear stability measured directly: the
-  growth/decay rate of a seeded critical mode against p^2, for all three cases, with
-  the theory's rate; its zero is the instability point p* (``linear_stability`` in the JSON);
-* ``fig5_sheet3d.png``           the sheet's grid in (x, y, z) above threshold (the seed's Fig. 5);
-* ``fig5_phase_transition.json`` the measured numbers.
+  its ``.json`` holds every measured number;
+* ``fig5_phase_transition_wavelength.png``  per-mode critical variances from the
+  fluctuations below threshold, with the theory's 1/g(k) and the measured critical wavelength;
+* ``fig5_phase_transition_growth_rate.png``  the flat state's linear stability measured
+  directly: the growth/decay rate of a seeded critical mode against p^2, for all three
+  cases, with the theory's rate; its zero is the instability point p* (``linear_stability``);
+* ``fig5_phase_transition_sheet3d.png``  the sheet's grid in (x, y, z) above threshold
+  (Schulten & Zeller's Fig. 5).
 
 Irreversibility (hysteresis) is in ``figures/fig5_irreversibility.py``.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-OUTPUT = ROOT / "figures" / "output"
-SWEEPS = ROOT / "runs" / "fig5_sweeps"
+from cortexsim.viz.figure_output import figure_name, figure_parser, load, save, work_dir, write_record
+
+NAME = figure_name(__file__)
 SIGMA_H = 2.0
 RATIOS = (0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6)
+#: --quick: fewer points, 1 seed, short runs (a smoke run: the fits are not meaningful)
+QUICK = {"ratios": (0.6, 0.8, 0.9, 1.1, 1.2, 1.3), "steps": 3_000, "growth_ratios": (0.9, 1.1),
+         "growth_steps": 4_000, "hysteresis_steps": 3_000}
 
 # case -> (preset, swept path, theory p*, order-parameter column, fluctuation column,
 #          input variance zeta(p) of the columnar dimension)
@@ -53,17 +55,19 @@ LABEL = {"buckling": "2-D → 3-D, z uniform on [−s, s]", "orientation": "5-D 
          "ocular": "5-D model: ocular dominance z (binary)"}
 
 
-def run_case(case: str, seeds: int, steps: int, num_cpus: int) -> list[dict]:
+def run_case(case: str, seeds: int, steps: int, num_cpus: int, sweeps: Path,
+             ratios: tuple[float, ...] = RATIOS) -> list[dict]:
+    """The sweep of one case over ``ratios`` x p*(theory), in ``sweeps/<case>`` (resumed if there)."""
     from cortexsim.presets import load_preset, with_overrides
     from cortexsim.sweeps import ParamAxis, run_sweep
 
     preset, path, p_star, _, _ = CASES[case]
-    cfg = with_overrides(load_preset(ROOT / "scenes" / preset), **{"train.n_steps": steps})
-    axis = ParamAxis(path, tuple(round(r * p_star, 4) for r in RATIOS))
-    res = run_sweep(cfg, [axis], seeds, SWEEPS / case, num_cpus=num_cpus, progress=True)
+    cfg = with_overrides(load_preset(preset), **{"train.n_steps": steps})
+    axis = ParamAxis(path, tuple(round(r * p_star, 4) for r in ratios))
+    res = run_sweep(cfg, [axis], seeds, sweeps / case, num_cpus=num_cpus, progress=True)
     for r in res.failed:
         print(f"  failed: {r['key']}: {r['error']}")
-    return [dict(r, sweep_dir=str(SWEEPS / case)) for r in res.rows if r["status"] == "complete"]
+    return [dict(r, sweep_dir=str(sweeps / case)) for r in res.rows if r["status"] == "complete"]
 
 
 AMPLITUDE_WINDOW = 1.3     # fit the amplitude on ordered points up to 1.3 p*_theory
@@ -141,7 +145,7 @@ def onset_wavelength(rows: list[dict], case: str) -> dict:
             "wavelength": 2 * math.pi / k_star}
 
 
-def plot_transition(results: dict, rows_by_case: dict) -> None:
+def plot_transition(results: dict, rows_by_case: dict):
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 3, figsize=(14, 8), constrained_layout=True)
@@ -187,11 +191,10 @@ def plot_transition(results: dict, rows_by_case: dict) -> None:
         ax.set_ylabel("fluctuation power")
         ax.legend(fontsize=8)
     fig.suptitle(f"Flat → buckled transition, σ_h = {SIGMA_H:g}, 32×32 torus (dashed: linear-stability threshold)")
-    fig.savefig(OUTPUT / "fig5_phase_transition.png", dpi=110)
-    plt.close(fig)
+    return fig
 
 
-def plot_wavelength(results: dict) -> None:
+def plot_wavelength(results: dict):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
@@ -212,15 +215,14 @@ def plot_wavelength(results: dict) -> None:
     ax.set_ylabel("critical input variance ζ_k / ζ*(theory)")
     ax.set_title("Which mode goes unstable first (from fluctuations below threshold)")
     ax.legend(fontsize=8)
-    fig.savefig(OUTPUT / "fig5_wavelength.png", dpi=110)
-    plt.close(fig)
+    return fig
 
 
 GROWTH_RATIOS = (0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2)
 GROWTH_CASE = {"buckling": "uniform", "orientation": "orientation", "ocular": "binary"}
 
 
-def linear_stability(seeds: int = 4) -> dict:
+def linear_stability(seeds: int = 4, ratios: tuple[float, ...] = GROWTH_RATIOS, steps: int = 40_000) -> dict:
     """Per case, the rate of the seeded mode n = (2, 3) (|k| = 0.708 = k* to 0.1 %) at
     p / p*_theory in GROWTH_RATIOS (eps = 0.01, A0 = 0.2, protocols.growth_rate), and the
     straight-line fit rate = a p^2 + b: p* = sqrt(-b / a) where the flat sheet loses
@@ -232,8 +234,9 @@ def linear_stability(seeds: int = 4) -> dict:
     for case, mode in GROWTH_CASE.items():
         p_star = CASES[case][2]
         rows = [(r, sd, *(lambda g: (g.rate, g.rate_theory))(growth_rate(r * p_star, mode, amplitude=0.2,
-                                                                          window=(0.3, 2.0), seed=sd)))
-                for r in GROWTH_RATIOS for sd in range(seeds)]
+                                                                          window=(0.3, 2.0), seed=sd,
+                                                                          steps=steps)))
+                for r in ratios for sd in range(seeds)]
         R = np.array(rows)
         a, b = np.polyfit((R[:, 0] * p_star) ** 2, R[:, 2], 1)
         a_th = float(np.polyfit((R[:, 0] * p_star) ** 2, R[:, 3], 1)[0])
@@ -245,7 +248,7 @@ def linear_stability(seeds: int = 4) -> dict:
     return out
 
 
-def plot_growth_rate(ls: dict) -> None:
+def plot_growth_rate(ls: dict, seeds: int = 4):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7.5, 4.8), constrained_layout=True)
@@ -264,22 +267,21 @@ def plot_growth_rate(ls: dict) -> None:
     ax.set_xlabel("(p / p*(theory))²")
     ax.set_ylabel("growth rate of the seeded mode k ≈ k* (10⁻⁴ per step)")
     ax.set_title("Flat state's linear stability, measured: a seeded mode grows or decays\n"
-                 "(σ_h = 2, 32×32 torus, ε = 0.01, 4 seeds per point; lines: fits, zero = p*)")
+                 f"(σ_h = 2, 32×32 torus, ε = 0.01, {seeds} seeds per point; lines: fits, zero = p*)")
     ax.legend(fontsize=8)
-    fig.savefig(OUTPUT / "fig5_growth_rate.png", dpi=110)
-    plt.close(fig)
+    return fig
 
 
-def hysteresis_runs() -> dict:
+def hysteresis_runs(steps: int = 60_000) -> dict:
     from cortexsim.sweeps.protocols import hysteresis, theory_s_star
 
     s_star = theory_s_star(SIGMA_H)
-    crossed = hysteresis([2.5 * s_star, 0.8 * s_star], 60_000, sigma_h=SIGMA_H, epsilon=0.02, seed=3)
-    never = hysteresis([0.8 * s_star, 0.8 * s_star], 60_000, sigma_h=SIGMA_H, epsilon=0.02, seed=3)
+    crossed = hysteresis([2.5 * s_star, 0.8 * s_star], steps, sigma_h=SIGMA_H, epsilon=0.02, seed=3)
+    never = hysteresis([0.8 * s_star, 0.8 * s_star], steps, sigma_h=SIGMA_H, epsilon=0.02, seed=3)
     return {"s_star": s_star, "crossed": crossed, "never": never}
 
 
-def plot_sheet3d(weights: np.ndarray, s: float, s_star: float) -> None:
+def plot_sheet3d(weights: np.ndarray, s: float, s_star: float):
     """The sheet's grid lines in (x, y, z); an edge that wraps round the periodic
     retina (|dx| or |dy| > L/2) is left out rather than drawn across the box."""
     import matplotlib.pyplot as plt
@@ -311,34 +313,43 @@ def plot_sheet3d(weights: np.ndarray, s: float, s_star: float) -> None:
     ax.set_box_aspect((1, 1, 0.5))
     ax.set_title(f"Sheet grid in feature space above threshold: s = {s / s_star:.1f} s*, σ_h = {SIGMA_H:g}")
     ax.legend(loc="upper left", fontsize=8)
-    fig.savefig(OUTPUT / "fig5_sheet3d.png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    return fig
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = figure_parser(__file__, __doc__, f"{len(QUICK['ratios'])} points x 1 seed x {QUICK['steps']:,} steps "
+                                          "per case, short growth and hysteresis runs")
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--steps", type=int, default=100_000)
     ap.add_argument("--num-cpus", type=int, default=2)
     ap.add_argument("--growth-only", action="store_true",
                     help="only the linear-stability runs; merged into the existing JSON")
     args = ap.parse_args(argv)
-    import matplotlib
-
-    matplotlib.use("Agg")
-    OUTPUT.mkdir(parents=True, exist_ok=True)
+    q = args.quick
+    ratios = QUICK["ratios"] if q else RATIOS
+    if q:
+        args.seeds, args.steps = 1, QUICK["steps"]
+    g_seeds, g_ratios, g_steps = (1, QUICK["growth_ratios"], QUICK["growth_steps"]) if q else (4, GROWTH_RATIOS, 40_000)
+    config = {"sigma_h": SIGMA_H, "sheet": [32, 32], "steps": args.steps, "seeds": args.seeds,
+              "ratios": list(ratios), "growth": {"ratios": list(g_ratios), "seeds": g_seeds, "steps": g_steps,
+                                                 "epsilon": 0.01, "amplitude": 0.2, "mode": [2, 3]},
+              "presets": {c: v[0] for c, v in CASES.items()}}
+    part = {"part_of": NAME, "config": config}
+    ls = linear_stability(g_seeds, g_ratios, g_steps) if args.growth_only else None
     if args.growth_only:
-        ls = linear_stability()
-        plot_growth_rate(ls)
-        path = OUTPUT / "fig5_phase_transition.json"
-        summary = json.loads(path.read_text()) if path.exists() else {}
+        save(plot_growth_rate(ls, g_seeds), f"{NAME}_growth_rate", {**part, "seed": list(range(g_seeds)),
+                                                                     "linear_stability": ls}, args.out)
+        summary = load(NAME, args.out) or {}
+        for k in ("figure", "image", "backend", "versions"):
+            summary.pop(k, None)
         summary.update(linear_stability=ls, irreversibility="see fig5_irreversibility.json")
-        path.write_text(json.dumps(summary, indent=2) + "\n")
+        write_record(NAME, {"config": config, "seed": None, **summary}, args.out)
         return 0
+    sweeps = work_dir(__file__, args.out, q)
     results, rows_by_case = {}, {}
     for case in CASES:
         print(f"sweep {case} ...")
-        rows = run_case(case, args.seeds, args.steps, args.num_cpus)
+        rows = run_case(case, args.seeds, args.steps, args.num_cpus, sweeps, ratios)
         _, path, p_star, name, _ = CASES[case]
         p = np.array([r[path] for r in rows])
         static = static_rms(rows, name)
@@ -364,16 +375,17 @@ def main(argv: list[str] | None = None) -> int:
               f"square-root law alone {ps_amp / p_star - 1:+.1%}, beta {beta:+.2f}, gamma {gamma:+.3f}), "
               f"from fluctuations {ps_fl:.3f}; onset wavelength {onset['wavelength']:.2f} "
               f"(theory {math.sqrt(2) * math.pi * SIGMA_H:.2f})")
-    plot_transition(results, rows_by_case)
-    plot_wavelength(results)
-    h = hysteresis_runs()
-    plot_sheet3d(h["crossed"].segment_weights[0], 2.5 * h["s_star"], h["s_star"])
-    ls = linear_stability()
-    plot_growth_rate(ls)
+    h = hysteresis_runs(QUICK["hysteresis_steps"] if q else 60_000)
+    ls = linear_stability(g_seeds, g_ratios, g_steps)
     summary = {"sigma_h": SIGMA_H, "sheet": [32, 32], "steps": args.steps, "seeds": args.seeds,
                "cases": {k: {kk: vv for kk, vv in v.items()} for k, v in results.items()},
                "linear_stability": ls, "irreversibility": "see fig5_irreversibility.json"}
-    (OUTPUT / "fig5_phase_transition.json").write_text(json.dumps(summary, indent=2) + "\n")
+    seeds = list(range(args.seeds))     # from the presets' experiment.seed, 0
+    save(plot_wavelength(results), f"{NAME}_wavelength", {**part, "seed": seeds}, args.out)
+    save(plot_sheet3d(h["crossed"].segment_weights[0], 2.5 * h["s_star"], h["s_star"]), f"{NAME}_sheet3d",
+         {**part, "seed": 3}, args.out, bbox_inches="tight")
+    save(plot_growth_rate(ls, g_seeds), f"{NAME}_growth_rate", {**part, "seed": list(range(g_seeds))}, args.out)
+    save(plot_transition(results, rows_by_case), NAME, {"config": config, "seed": seeds, **summary}, args.out)
     return 0
 
 

@@ -1,42 +1,39 @@
 """Fig. 6 companion: the simulated SoftArm seen by its two cameras, gripper detected.
 
 Renders two poses (neutral and after a pressure command) from both cameras
-through the JPEG/colour-threshold/centre-of-mass pipeline of the seed's
-Fig. 9 and marks the detected gripper (+) and the analytic pinhole
-projection of the marker (o).  Writes ``figures/output/fig6_softarm.png`` and
-a JSON sidecar.  Run: ``python figures/fig6_softarm.py [--preset P] [--seed S]``.
+through the JPEG/colour-threshold/centre-of-mass pipeline of Schulten & Zeller's
+Fig. 9 and marks the detected gripper (+) and the analytic pinhole projection of
+the marker (o).  Writes ``<out>/fig6_softarm.png`` and its JSON record (the
+detections).  Run: ``python figures/fig6_softarm.py [--preset P] [--seed S] [--quick] [--out DIR]``.
 """
 
 from __future__ import annotations
 
-import argparse
+import os
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from cortexsim.robot import SoftArm  # chooses MUJOCO_GL before mujoco renders
 
-import robot  # noqa: E402  (chooses MUJOCO_GL before mujoco renders)
-import matplotlib  # noqa: E402
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402  (after MUJOCO_GL is set)
 import numpy as np  # noqa: E402
 
-from robot.cameras import project_sphere_centroid  # noqa: E402
-from robot.output import write_atomic, write_sidecar  # noqa: E402
-from robot.scene import DEFAULT_PRESET  # noqa: E402
+from cortexsim.robot.cameras import project_sphere_centroid  # noqa: E402
+from cortexsim.robot.scene import DEFAULT_PRESET  # noqa: E402
+from cortexsim.viz.figure_output import figure_name, figure_parser, save  # noqa: E402
 
-OUT = Path(__file__).resolve().parent / "output" / "fig6_softarm.png"
+NAME = figure_name(__file__)
+SETTLE_S = 8.0
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = figure_parser(__file__, __doc__, "1 s of settling instead of 8")
     ap.add_argument("--preset", default=str(DEFAULT_PRESET))
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", default=str(OUT))
     args = ap.parse_args(argv)
+    settle = 1.0 if args.quick else SETTLE_S
 
-    arm = robot.SoftArm(args.preset)
+    arm = SoftArm(args.preset)
     arm.reset(args.seed)
     n = len(arm.driven_joints)
     poses = [("neutral pressures", None)]
@@ -49,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     for row, (label, d) in enumerate(poses):
         if d is not None:
             arm.command(None if arm.fixed_compliance else np.full(n, 3.0), d)
-            arm.settle(8.0)
+            arm.settle(settle)
         obs = arm.observe()
         cams = arm.cameras
         for col, (cam_id, name) in enumerate(zip(cams.ids, cams.names)):
@@ -74,12 +71,16 @@ def main(argv: list[str] | None = None) -> int:
                             "error_px": err})
         if row == 0:
             axes[0, 0].legend(fontsize=6, loc="lower left")
-    fig.suptitle("Simulated SoftArm from its two cameras (cf. seed Figs. 6, 8, 9)", fontsize=10)
-    write_atomic(args.out, lambda tmp: fig.savefig(tmp, dpi=130))
-    write_sidecar(args.out, {"figure": "fig6_softarm", "preset": str(Path(args.preset).resolve()),
-                             "seed": args.seed, "detections": records})
+    fig.suptitle("Simulated SoftArm from its two cameras (cf. Schulten & Zeller Figs. 6, 8, 9)", fontsize=10)
+    import cv2
+    import mujoco
+
+    save(fig, NAME, {"config": {"preset": str(Path(args.preset).resolve()), "settle_s": settle},
+                     "seed": args.seed, "arch": {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "")},
+                     "detections": records, "rendering": {"mujoco": mujoco.__version__, "opencv": cv2.__version__}},
+         args.out, dpi=130)
     arm.close()
-    print(f"wrote {args.out}")
+    print(f"wrote {args.out / NAME}.png")
     return 0
 
 

@@ -1,36 +1,32 @@
 """Fig. 7 from the simulation: relaxation, hysteresis and long-term drift of joint 1.
 
-Reproduces the three panels of the seed's Fig. 7 (Hesselroth et al. 1994) on
+Reproduces the three panels of Schulten & Zeller's Fig. 7 (Hesselroth et al. 1994) on
 the simulated SoftArm's joint 1 (shoulder yaw, no gravity load):
 (top) slow relaxation after a pressure-difference step (creep on vs off),
 (middle) hysteresis when the pressure difference is stepped by a constant
 increment to the extremes and back (Maxwell-slip friction on vs off),
 (bottom) long-term drift while the total pressure alternates by +-1 %
-(drift on vs off).  Writes ``figures/output/fig7_characteristics.png`` and a
-JSON sidecar with the measured numbers.  Takes ~1 minute on one core.
+(drift on vs off).  Writes ``<out>/fig7_characteristics.png`` and its JSON record
+with the measured numbers.  Takes ~1 minute on one core.
+
+    python figures/fig7_characteristics.py [--preset P] [--seed S] [--drift-minutes 20] [--quick] [--out DIR]
 """
 
 from __future__ import annotations
 
-import argparse
 import copy
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+import matplotlib.pyplot as plt
+import numpy as np
 
-import matplotlib  # noqa: E402
+from cortexsim.robot import SoftArm
+from cortexsim.robot.characteristics import drift_run, pressure_sweep, step_response
+from cortexsim.robot.scene import DEFAULT_PRESET, load_preset
+from cortexsim.viz.figure_output import figure_name, figure_parser, save
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from robot import SoftArm  # noqa: E402
-from robot.characteristics import drift_run, pressure_sweep, step_response  # noqa: E402
-from robot.output import write_atomic, write_sidecar  # noqa: E402
-from robot.scene import DEFAULT_PRESET, load_preset  # noqa: E402
-
-OUT = Path(__file__).resolve().parent / "output" / "fig7_characteristics.png"
+NAME = figure_name(__file__)
 JOINT = "shoulder_yaw"
 
 
@@ -45,20 +41,21 @@ def _arm(preset: dict, seed: int, **off: bool) -> SoftArm:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = figure_parser(__file__, __doc__, "a 5 s step, one hysteresis cycle, 1 minute of drift")
     ap.add_argument("--preset", default=str(DEFAULT_PRESET))
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--drift-minutes", type=float, default=20.0)
-    ap.add_argument("--out", default=str(OUT))
     args = ap.parse_args(argv)
+    step_s, cycles = (5.0, 1) if args.quick else (30.0, 2)
+    if args.quick:
+        args.drift_minutes = 1.0
     preset = load_preset(args.preset)
-    record: dict = {"figure": "fig7_characteristics", "preset": str(Path(args.preset).resolve()),
-                    "seed": args.seed, "joint": JOINT}
+    record: dict = {"joint": JOINT}
     fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(6.4, 9.0), constrained_layout=True)
 
     # (top) relaxation after a step of 1.5 bar
     for creep, style in ((True, "-"), (False, "--")):
-        t, q = step_response(_arm(preset, args.seed, pressure_dynamics=creep), JOINT, 1.5, duration=30.0)
+        t, q = step_response(_arm(preset, args.seed, pressure_dynamics=creep), JOINT, 1.5, duration=step_s)
         ax1.plot(t, np.degrees(q), style, label="creep on (default)" if creep else "creep off")
         if creep:
             q0, qf = q[t < 0][-1], q[-1]
@@ -70,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     # (middle) hysteresis: constant increments of 0.25 bar to +-2.5 bar and back, 1 s each
     for hyst, style in ((True, ".-"), (False, ".--")):
         sweep = pressure_sweep(_arm(preset, args.seed, hysteresis=hyst, drift=False), JOINT,
-                               amplitude=2.5, increment=0.25, dwell=1.0, cycles=2)
+                               amplitude=2.5, increment=0.25, dwell=1.0, cycles=cycles)
         keep = sweep.branch > 0
         ax2.plot(sweep.pressure_difference[keep], np.degrees(sweep.angle[keep]), style, ms=3,
                  label=f"hysteresis {'on' if hyst else 'off'}{'' if hyst else ' (creep lag only)'}: loop width "
@@ -94,10 +91,11 @@ def main(argv: list[str] | None = None) -> int:
     ax3.set(xlabel="time (min)", ylabel="joint 1 angle (deg)",
             title="Long-term drift (dp = 1.5 bar, total pressure +-1 % every 5 s)")
     ax3.legend(fontsize=7, ncol=2)
-    fig.suptitle("SoftArm joint 1 characteristics from the simulation (cf. seed Fig. 7)", fontsize=10)
-    write_atomic(args.out, lambda tmp: fig.savefig(tmp, dpi=120))
-    write_sidecar(args.out, record)
-    print(f"wrote {args.out}: {record}")
+    fig.suptitle("SoftArm joint 1 characteristics from the simulation (cf. Schulten & Zeller Fig. 7)", fontsize=10)
+    save(fig, NAME, {"config": {"preset": str(Path(args.preset).resolve()), "step_s": step_s,
+                                "hysteresis_cycles": cycles, "drift_minutes": args.drift_minutes},
+                     "seed": args.seed, **record}, args.out, dpi=120)
+    print(f"wrote {args.out / NAME}.png: {record}")
     return 0
 
 

@@ -1,6 +1,7 @@
 """A learned grasp (Sarkar & Schulten 1995): see the bar, move above it, orient, close, lift.
 
-The controller (:class:`robot.controllers.grasp.GraspController`) is a
+The controller (:class:`cortexsim.robot.controllers.grasp.GraspController`; the task,
+:mod:`cortexsim.robot.grasp_task`) is a
 LocalLinearMap over the camera space of the *object* (the blue bar's centroid in
 both cameras) with per-unit joint set-points and Jacobians and a further 1-D output
 per unit, the gripper roll, a linear function of the bar's seen orientation (the
@@ -15,29 +16,33 @@ positions and yaws on the table; the bar is seen by the blue threshold only.
     rate of full-physics grasps (pressures, creep, hysteresis, drift, contacts) of the
     trained maps, of seed 0's map with its roll output zeroed, and of an untrained map.
 
-    python figures/fig_grasp_learned.py [--trials 800] [--seeds 2] [--grasps 20] [--quick]
+Writes ``<out>/fig_grasp_learned.png`` and its record ``fig_grasp_learned.json`` (the
+learning curves and every full-physics grasp).
+
+    python figures/fig_grasp_learned.py [--trials 800] [--seeds 2] [--grasps 20] [--quick] [--out DIR]
     # -> figures/output/fig_grasp_learned.png, fig_grasp_learned.json
 """
 
 from __future__ import annotations
 
-import argparse
-import io
 import json
+import os
 import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
 
-import numpy as np
+from cortexsim.robot.arm import SoftArm  # chooses MUJOCO_GL before mujoco renders
 
+import matplotlib.pyplot as plt  # noqa: E402  (after MUJOCO_GL is set)
+import numpy as np  # noqa: E402
+
+from cortexsim.robot.controllers.grasp import GraspController, PostureGenerator  # noqa: E402
+from cortexsim.robot.grasp_task import evaluate_kinematic, run_grasp, sample_object_pose  # noqa: E402
+from cortexsim.viz.figure_output import figure_name, figure_parser, save  # noqa: E402
+
+NAME = figure_name(__file__)
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-
-from robot.arm import SoftArm  # noqa: E402
-from robot.controllers.grasp import (GraspController, PostureGenerator, evaluate_kinematic,  # noqa: E402
-                                     run_grasp, sample_object_pose)
-
 PRESET = ROOT / "scenes" / "softarm_grasp.toml"
 HELD_OUT_SEED = 777    # held-out bar poses: default_rng([777, i]); training uses default_rng(seed)
 CHECKPOINTS = (0, 10, 25, 50, 100, 200, 400, 800)
@@ -95,7 +100,7 @@ def grasp_trials(ctrl: GraspController, arm: SoftArm, poses: list, label: str, f
 
 def _crop_box(frames: list, half: tuple[int, int] = (60, 80)) -> tuple[slice, slice]:
     """A window around the bar as seen in the first frame (for the frame strip)."""
-    from robot.vision import locate_object
+    from cortexsim.robot.vision import locate_object
 
     if not frames:
         return (slice(None), slice(None))
@@ -109,26 +114,23 @@ def _crop_box(frames: list, half: tuple[int, int] = (60, 80)) -> tuple[slice, sl
     return (slice(r0, r0 + 2 * half[0]), slice(c0, c0 + 2 * half[1]))
 
 
-def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--trials", type=int, default=800)
-    ap.add_argument("--seeds", type=int, default=2)
-    ap.add_argument("--grasps", type=int, default=20)
+QUICK = {"trials": 100, "seeds": 1, "grasps": 4}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Train, evaluate and grasp (see the module's docstring); writes the figure and its numbers."""
+    ap = figure_parser(__file__, __doc__, "100 trials, 1 seed, 4 held-out poses (grasps)")
+    ap.add_argument("--trials", type=int, default=800, help="learning trials per seed")
+    ap.add_argument("--seeds", type=int, default=2, help="training seeds 0 .. SEEDS-1")
+    ap.add_argument("--grasps", type=int, default=20, help="held-out bar poses (kinematic checks and grasps)")
     ap.add_argument("--units", type=int, default=60)
-    ap.add_argument("--quick", action="store_true", help="100 trials, 1 seed, 4 grasps")
     args = ap.parse_args(argv)
     if args.quick:
-        args.trials, args.seeds, args.grasps = 100, 1, 4
+        for k, v in QUICK.items():
+            setattr(args, k, v)
     for name in ("trials", "seeds", "grasps", "units"):
         if getattr(args, name) < 1:
             ap.error(f"--{name} must be >= 1")
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from cortexsim.io import atomic_write_bytes, atomic_write_json, versions
 
     t0 = time.time()
     arm = SoftArm(PRESET)
@@ -159,7 +161,7 @@ def main(argv: list[str] | None = None) -> None:
               "n_units": args.units, "held_out_seed": HELD_OUT_SEED, "n_held_out": len(poses),
               "curves": curves, "grasps_trained": trained_all, "grasps_trained_roll_zeroed": no_roll,
               "grasps_untrained": untrained,
-              "wall_s": time.time() - t0, "versions": versions()}
+              "wall_s": time.time() - t0}
 
     fig = plt.figure(figsize=(15, 7.2))
     gs = fig.add_gridspec(2, len(frames) or 1, height_ratios=[1.15, 1])
@@ -190,19 +192,27 @@ def main(argv: list[str] | None = None) -> None:
         ax.set_axis_off()
     fig.suptitle(f"learned grasp: LocalLinearMap ({args.units} units) over the bar's camera coordinates, "
                  f"roll from its seen orientation; {args.trials} place-and-look trials", fontsize=11)
-    out = ROOT / "figures" / "output"
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
-    atomic_write_bytes(out / "fig_grasp_learned.png", buf.getvalue())
-    atomic_write_json(out / "fig_grasp_learned.json", result)
+    import cv2
+    import mujoco
+
+    config = {"preset": result["preset"], "trials": args.trials, "seeds": args.seeds, "grasps": args.grasps,
+              "n_units": args.units, "held_out_seed": HELD_OUT_SEED, "checkpoints": list(CHECKPOINTS),
+              "quick": args.quick}
+    save(fig, NAME, {"config": config,
+                     "seed": {"training": list(range(args.seeds)), "held_out_poses": f"[{HELD_OUT_SEED}, i]",
+                              "grasp": "i (pose index)", "untrained_and_roll_zeroed": 0},
+                     "arch": {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "")},
+                     **result, "rendering": {"mujoco": mujoco.__version__, "opencv": cv2.__version__}},
+         args.out, dpi=100, bbox_inches="tight")
     print(json.dumps({"success_rate_trained": [t["success_rate"] for t in trained_all],
                       "success_rate_roll_zeroed": no_roll["success_rate"],
                       "success_rate_untrained": untrained["success_rate"],
                       "orientation_error_deg": [c["orientation_error_deg"] for c in curves],
                       "position_error_mm": [c["position_error_mm"] for c in curves],
                       "wall_s": round(result["wall_s"], 1)}, indent=1))
-    print(f"wrote {out / 'fig_grasp_learned.png'}")
+    print(f"wrote {args.out / NAME}.png")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

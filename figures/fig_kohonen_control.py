@@ -1,9 +1,10 @@
-"""The Kohonen sensory-motor control of the SoftArm (seed eqs. [4]-[10]) beside the TRN and the baseline.
+"""The Kohonen sensory-motor control of the SoftArm (Schulten & Zeller eqs. [4]-[10]) beside the TRN and the baseline.
 
 (a) Mean positioning error (mm, and % of the workspace) of the Kohonen
-    controller against exploration steps (the seed: ~3,000 steps, ~12 % of the
-    workspace on the real SoftArm), with the TRN controller (from the fig11
-    cache, if present) and the model-based DLS baseline as references.
+    controller against exploration steps (Schulten & Zeller: ~3,000 steps, ~12 %
+    of the workspace on the real SoftArm), with the TRN controller (Fig. 11's
+    result, read from its record in ``--out`` when it is there) and the
+    model-based DLS baseline as references.
 (b) Why: the *discretisation floor* -- the image distance from each target to
     the nearest neuron's visual prototype r_j (no lookup can do better than the
     neuron nearest the target) -- against the error actually reached; and the
@@ -11,31 +12,26 @@
     prototype is from the target when chosen with the current joint angles
     Theta (first iteration) versus with the target's own final Theta.
 
-Usage: ``python figures/fig_kohonen_control.py [--steps 3000] [--targets 20] [--quick]``.
+Usage: ``python figures/fig_kohonen_control.py [--steps 3000] [--targets 20] [--quick] [--out DIR]``;
+``--replot`` draws from the figure's JSON without simulating.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-from cortexsim.io import atomic_savefig
+from cortexsim.io import versions
+from cortexsim.robot.controllers import build_controller, load_settings, make_plant, make_targets
+from cortexsim.robot.controllers.evaluation import evaluate_controller
+from cortexsim.robot.controllers.plant import pixel_error
+from cortexsim.robot.controllers.training import trial_rngs
+from cortexsim.viz.figure_output import figure_name, figure_parser, load, save
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-
-from cortexsim.io import atomic_write_json, versions  # noqa: E402
-from robot.controllers import build_controller, load_settings, make_plant, make_targets  # noqa: E402
-from robot.controllers.evaluation import evaluate_controller  # noqa: E402
-from robot.controllers.plant import pixel_error  # noqa: E402
-from robot.controllers.training import trial_rngs  # noqa: E402
-
-OUT = ROOT / "figures" / "output"
+NAME = figure_name(__file__)
+PRESET, BASELINE = "robot_kohonen", "robot_dls"
 
 
 def log(msg: str) -> None:
@@ -44,7 +40,7 @@ def log(msg: str) -> None:
 
 def diagnostics(ctl, plant, targets) -> dict:
     """Discretisation floor and the Theta mismatch of the first iteration (px)."""
-    w = ctl.som.weights.reshape(ctl.som.n_units, -1)
+    w = ctl.som.weights_.reshape(ctl.som.n_units, -1)
     scale = ctl.image_size / ctl.settings["controller"]["visual_weight"]
     r_px = w[:, :4] * scale                                    # visual prototypes in pixels
     floor, first, matched = [], [], []
@@ -59,7 +55,7 @@ def diagnostics(ctl, plant, targets) -> dict:
 
 
 def simulate(args) -> dict:
-    settings = load_settings(ROOT / "scenes" / "robot_kohonen.toml")
+    settings = load_settings(PRESET)
     settings["controller"]["n_steps"] = args.steps
     plant, gen = make_plant(settings, 0), make_targets(settings)
     test = gen.sample(args.targets, seed=10_000)
@@ -81,7 +77,7 @@ def simulate(args) -> dict:
     diag = diagnostics(ctl, eval_plant, test)
     log(f"discretisation floor {np.mean(diag['floor_px']):.1f} px; winner's r from target: first iteration "
         f"{np.mean(diag['first_winner_px']):.1f} px, final {np.mean(diag['final_winner_px']):.1f} px")
-    dls_settings = load_settings(ROOT / "scenes" / "robot_dls.toml")
+    dls_settings = load_settings(BASELINE)
     dls_plant = make_plant(dls_settings, 20_000)
     dls = evaluate_controller(build_controller(dls_settings, 0, dls_plant), dls_plant, test)
     log(f"DLS baseline: {dls['mean_px']:.2f} px, {dls['mean_mm']:.1f} mm")
@@ -92,21 +88,18 @@ def simulate(args) -> dict:
             "shape": settings["controller"]["shape"], "n_targets": args.targets, "versions": versions()}
 
 
-def plot(res: dict, path: Path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
+def plot(res: dict, trn: dict | None):
+    """``trn``: Fig. 11's headline (:func:`fig11_positioning_error.headline`), or None."""
     import matplotlib.pyplot as plt
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     c = res["curve"]
     a.plot(c["steps"], c["mean_mm"], "o-", color="tab:purple", label=f"Kohonen map {res['shape'][0]}x{res['shape'][1]}")
     ws = res["workspace_mm"]
-    a.axhline(0.12 * ws, color="tab:purple", ls=":", lw=1, label="12 % of the workspace (seed, real arm)")
-    fig11 = OUT / "fig11_positioning_error.json"
-    if fig11.is_file():
-        f = json.loads(fig11.read_text())
-        mm = np.nanmean([r["mm"][-1] for r in f["runs"]["rank"]])
-        a.axhline(mm, color="tab:blue", ls="--", lw=1, label=f"TRN + Jacobians after {f['steps']} steps ({mm:.1f} mm)")
+    a.axhline(0.12 * ws, color="tab:purple", ls=":", lw=1, label="12 % of the workspace (Schulten & Zeller, real arm)")
+    if trn is not None:
+        mm = trn["cooperation"]["mm_mean"]
+        a.axhline(mm, color="tab:blue", ls="--", lw=1, label=f"TRN + Jacobians after {trn['steps']} steps ({mm:.1f} mm)")
     a.axhline(res["dls"]["mean_mm"], color="k", ls="--", lw=1,
               label=f"model-based DLS baseline ({res['dls']['mean_mm']:.1f} mm)")
     a.set_yscale("log")
@@ -126,29 +119,36 @@ def plot(res: dict, path: Path) -> None:
     b.set_ylabel("distance to the target (px)")
     b.set_title("(b) why: discretisation; two sensory spaces in one map", fontsize=10)
     b.grid(True, axis="y", alpha=0.3)
-    fig.suptitle(f"Kohonen sensory-motor control (seed eqs. [4]-[10]) on the simulated SoftArm, "
+    fig.suptitle(f"Kohonen sensory-motor control (eqs. [4]-[10]) on the simulated SoftArm, "
                  f"{res['n_targets']} held-out targets; workspace {ws:.0f} mm", fontsize=10)
     fig.tight_layout()
-    atomic_savefig(fig, path, dpi=110)
+    return fig
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv: list[str] | None = None) -> int:
+    ap = figure_parser(__file__, __doc__, "50 steps, 3 targets")
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--targets", type=int, default=20)
-    ap.add_argument("--quick", action="store_true", help="200 steps, 6 targets")
-    ap.add_argument("--replot", action="store_true")
-    args = ap.parse_args()
+    ap.add_argument("--replot", action="store_true", help="draw from the figure's JSON")
+    args = ap.parse_args(argv)
     if args.quick:
-        args.steps, args.targets = 200, 6
-    cache = OUT / "kohonen_control.json"
+        args.steps, args.targets = 50, 3
     if args.replot:
-        res = json.loads(cache.read_text())
+        rec = load(NAME, args.out)
+        if rec is None:
+            raise SystemExit(f"{args.out / NAME}.json: nothing to replot; simulate first")
+        res = {k: v for k, v in rec.items() if k not in ("figure", "image", "config", "seed", "backend",
+                                                         "versions", "trn_reference", "simulated_with")}
+        res["versions"] = rec.get("simulated_with", rec.get("versions"))
     else:
         res = simulate(args)
-        atomic_write_json(cache, res)
-    plot(res, OUT / "kohonen_control.png")
-    log(f"wrote {OUT / 'kohonen_control.png'}")
+    fig11 = load("fig11_positioning_error", args.out)
+    trn = None if fig11 is None else fig11["headline"]
+    sim = {k: v for k, v in res.items() if k != "versions"}
+    save(plot(res, trn), NAME, {"config": {"preset": PRESET, "baseline": BASELINE, "steps": res["curve"]["steps"][-1]},
+                                "seed": 0, **sim, "simulated_with": res["versions"],
+                                "trn_reference": None if trn is None else trn["cooperation"]}, args.out)
+    log(f"wrote {args.out / NAME}.png")
     return 0
 
 

@@ -10,27 +10,25 @@ Usage::
     python figures/fig_som_vs_elastic_net.py --seeds 1 2 3 4 5 --work /tmp/runs
     python figures/fig_som_vs_elastic_net.py --som RUN... --en RUN...   # use finished runs
 
-Writes ``figures/output/som_vs_elastic_net.png`` and
-``figures/output/som_vs_elastic_net.json`` (per-run and mean +- sd numbers,
-with each run's seed, arch and versions).  Runs already finished in
-``--work`` are reused, so an interrupted call can simply be repeated.
+Writes ``<out>/fig_som_vs_elastic_net.png`` and its JSON record (per-run and
+mean +- sd numbers, with each run's seed, arch and versions).  The trained runs
+are kept in ``--work`` (default ``runs/fig_som_vs_elastic_net``) and reused, so
+an interrupted call can simply be repeated.
 """
 
 from __future__ import annotations
 
-import argparse
-import io
 import math
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-OUTPUT = ROOT / "figures" / "output"
-PRESETS = {"som": ROOT / "scenes" / "v1_orientation_ocularity.toml",
-           "elastic_net": ROOT / "scenes" / "v1_elastic_net.toml"}
+from cortexsim.viz.figure_output import figure_name, figure_parser, save, work_dir
+
+NAME = figure_name(__file__)
+PRESETS = {"som": "v1_orientation_ocularity", "elastic_net": "v1_elastic_net"}
+QUICK_STEPS = 3_000     # --quick: one seed of each preset, this many steps
 TITLES = {"som": "SOM", "elastic_net": "elastic net"}
 
 #: the scalar measures summarised per model: key -> (label, path into analyse_map's dict)
@@ -47,12 +45,15 @@ MEASURES: dict[str, tuple[str, tuple[str, ...]]] = {
 REFERENCE = {"rho": math.pi, "od_or_ratio": 1.2, "crossing_mean_deg": 90.0, "linear_zone_fraction": 0.5}
 
 
-def train_runs(model: str, seeds: list[int], work: Path) -> list[Path]:
-    """Finished run folders of ``model``'s preset, one per seed (reusing finished ones)."""
+def train_runs(model: str, seeds: list[int], work: Path, steps: int | None = None) -> list[Path]:
+    """Finished run folders of ``model``'s preset, one per seed (reusing finished ones);
+    ``steps`` overrides the preset's training steps."""
     from cortexsim.presets import load_preset, with_overrides
     from cortexsim.runner import start_run
 
     cfg = load_preset(PRESETS[model])
+    if steps is not None:
+        cfg = with_overrides(cfg, **{"train.n_steps": steps})
     runs = []
     for seed in seeds:
         out = work / f"{model}_seed{seed}"
@@ -118,7 +119,7 @@ def draw(results: dict[str, dict], first_runs: dict[str, Path]):
     """Maps of each model's first run (top: colour, bottom: iso-orientation lines) and the statistics."""
     import matplotlib.pyplot as plt
 
-    from cortexsim.analysis import maps_from_weights
+    from cortexsim.analysis import map_overlays, maps_from_weights
     from cortexsim.analysis.cli import load_run
     from cortexsim.viz import colour_circle, plot_iso_orientation, plot_orientation_ocularity
 
@@ -129,13 +130,14 @@ def draw(results: dict[str, dict], first_runs: dict[str, Path]):
     for col, model in enumerate(models):
         run = load_run(first_runs[model])
         field, od = maps_from_weights(run.weights)
+        overlays = map_overlays(field, periodic=run.periodic)
         seed = results[model]["runs"][0]["seed"]
         top = fig.add_subplot(grid[0, col])
-        plot_orientation_ocularity(field, None, od, ax=top, periodic=run.periodic,
+        plot_orientation_ocularity(field, None, od, ax=top, pinwheels=overlays.pinwheels,
                                    title=f"{TITLES[model]} {run.weights.shape[0]}x{run.weights.shape[1]}, seed {seed}: "
                                          f"orientation, OD borders")
         bottom = fig.add_subplot(grid[1, col])
-        plot_iso_orientation(field, od, ax=bottom, periodic=run.periodic,
+        plot_iso_orientation(overlays.iso_lines, field.shape, od, ax=bottom, pinwheels=overlays.pinwheels,
                              title="iso-orientation lines (11.25\N{DEGREE SIGN}), OD borders, pinwheels")
     colour_circle(fig.add_axes((0.0, 0.91, 0.06, 0.08)))
 
@@ -173,36 +175,31 @@ def draw(results: dict[str, dict], first_runs: dict[str, Path]):
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = figure_parser(__file__, __doc__, f"seed 1 of each preset, {QUICK_STEPS:,} steps")
     parser.add_argument("--som", nargs="+", help="finished SOM run folders (else trained)")
     parser.add_argument("--en", nargs="+", help="finished elastic-net run folders (else trained)")
     parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3], help="seeds to train (default 1 2 3)")
-    parser.add_argument("--work", help="folder for trained runs (default: a new temporary folder)")
+    parser.add_argument("--work", type=Path, help="folder for trained runs (default: runs/fig_som_vs_elastic_net)")
     args = parser.parse_args(argv)
+    steps = QUICK_STEPS if args.quick else None
+    if args.quick:
+        args.seeds = [1]
 
-    import matplotlib
+    from cortexsim.io import versions
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from cortexsim.io import atomic_write_bytes, atomic_write_json, versions
-
-    work = Path(args.work) if args.work else Path(tempfile.mkdtemp(prefix="som_vs_en_"))
-    runs = {"som": [Path(p) for p in args.som] if args.som else train_runs("som", args.seeds, work),
-            "elastic_net": [Path(p) for p in args.en] if args.en else train_runs("elastic_net", args.seeds, work)}
+    work = args.work or work_dir(__file__, args.out, args.quick)
+    runs = {"som": [Path(p) for p in args.som] if args.som else train_runs("som", args.seeds, work, steps),
+            "elastic_net": [Path(p) for p in args.en] if args.en else train_runs("elastic_net", args.seeds, work, steps)}
     results = {m: summarise(r) for m, r in runs.items()}
     fig = draw(results, {m: r[0] for m, r in runs.items()})
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, metadata={"Description": f"cortexsim {versions()['cortexsim']} "
-                                                                     f"som_vs_elastic_net"})
-    plt.close(fig)
-    atomic_write_bytes(OUTPUT / "som_vs_elastic_net.png", buf.getvalue())
-    atomic_write_json(OUTPUT / "som_vs_elastic_net.json",
-                      {"measures": {k: label for k, (label, _) in MEASURES.items()}, "reference": REFERENCE,
-                       "analysis_versions": versions(), "models": results})
+    seeds = {m: [x["seed"] for x in r["runs"]] for m, r in results.items()}
+    save(fig, NAME, {"config": {"presets": PRESETS, "steps": steps or "the presets'"}, "seed": seeds,
+                     "arch": sorted({x["arch"] for r in results.values() for x in r["runs"]}),
+                     "measures": {k: label for k, (label, _) in MEASURES.items()}, "reference": REFERENCE,
+                     "analysis_versions": versions(), "models": results}, args.out)
     for m, r in results.items():
         print(f"{TITLES[m]:>20}: " + ", ".join(f"{k} {_fmt(s)}" for k, s in r["summary"].items()))
-    print(f"wrote {OUTPUT / 'som_vs_elastic_net.png'} and .json")
+    print(f"wrote {args.out / NAME}.png and .json")
     return 0
 
 

@@ -1,8 +1,7 @@
 """The simulated SoftArm: pressures in, encoder angles and camera pixels out.
 
-Each DoF ``j`` has an agonist and an antagonist McKibben muscle on a sprocket
-of radius ``r`` (seed Fig. 6).  A command ``(p_mean_j, dp_j)`` sets the valve
-pressures
+Each DoF ``j`` has an agonist and an antagonist McKibben muscle on a sprocket of radius
+``r`` (Schulten & Zeller, Fig. 6).  A command ``(p_mean_j, dp_j)`` sets the valve pressures
 
     P_ag = p_mean + dp / 2,   P_ant = p_mean - dp / 2   (each clipped to the valve range),
 
@@ -13,33 +12,49 @@ actuators with first-order pressure dynamics (``dyntype="filterexact"``):
     dP_fast/dt = (P_cmd - P_fast) / tau,   dP_creep/dt = (P_cmd - P_creep) / tau_creep,
     T = g(t) F_McK(P_eff, L),   P_eff = (1 - c) P_fast + c P_creep,
 
-``F_McK`` the Chou-Hannaford law (:mod:`robot.muscles`), ``c`` the creep
+``F_McK`` the Chou-Hannaford law (:mod:`cortexsim.robot.muscles`), ``c`` the creep
 fraction (Fig. 7 top: a quick response followed by a slow relaxation),
-``g(t)`` the drifting gain (:mod:`robot.drift`, Fig. 7 bottom).  Hysteresis
+``g(t)`` the drifting gain (:mod:`cortexsim.robot.drift`, Fig. 7 bottom).  Hysteresis
 (Fig. 7 middle) is dry friction in each muscle's braid, proportional to its
 tension, ``tau_max = mu r (T_ag + T_ant)``, applied through a Maxwell-slip model
-(:mod:`robot.hysteresis`) so that the joint truly sticks.
+(:mod:`cortexsim.robot.hysteresis`) so that the joint truly sticks.
 With the exact law the actuator gain is re-linearised at the current length
 every step, so the force equals ``F_McK`` exactly at each step's state.
 """
 
 from __future__ import annotations
 
+import json
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import mujoco
 import numpy as np
 
 from cortexsim.errors import ConfigError, CortexsimError
 
+from .actuation import MuscleTable
 from .drift import GainDrift
 from .hysteresis import MaxwellSlip
-from .muscles import PASCAL_PER_BAR
 from .scene import (DEFAULT_PRESET, DOF_NAMES, actuator_names, creep_shares, joint_muscles,
                     load_preset, muscle_names)
+
+if TYPE_CHECKING:
+    from .cameras import StereoCameras
+    from .vision import RedThreshold
+
+
+def _deprecated_alias(old: str, new: str) -> Callable[..., Any]:
+    """A SoftArm method ``old`` that warns and calls ``new`` (the name that says what it returns)."""
+    def alias(self: "SoftArm", *args: Any, **kwargs: Any) -> Any:
+        warnings.warn(f"SoftArm.{old}() is deprecated; use SoftArm.{new}()", DeprecationWarning, stacklevel=2)
+        return getattr(self, new)(*args, **kwargs)
+    alias.__name__ = alias.__qualname__ = old
+    alias.__doc__ = f"Deprecated alias of :meth:`{new}`."
+    return alias
 
 
 def _aging_rng(seed: int | None) -> np.random.Generator:
@@ -127,38 +142,13 @@ class SoftArm:
         low, high = self.pressure_range
         pd = p["pressure_dynamics"]
         self._share_fast, self._share_creep = creep_shares(p)
-        L_zero, area, b, c0, c1, L0 = [], [], [], [], [], []
+        self._muscles = MuscleTable.from_preset(p, self._pairs, m.jnt_range[self._joint_ids])
         for k, name in enumerate(DOF_NAMES):
-            pair = self._pairs[name]
-            q_lo, q_hi = m.jnt_range[self._joint_ids[k]]
-            for sign, lz in zip((-1.0, 1.0), pair.lengths_at_zero()):
-                for q in (q_lo, q_hi):
-                    L = lz + sign * pair.sprocket_radius * q
-                    if not pair.muscle.min_length < L <= pair.muscle.thread_length + 1e-12:
-                        raise ConfigError(f"joints.{name}.sprocket_radius",
-                                          f"at the joint limit {q:g} rad a muscle would be {L:.4f} m long, "
-                                          f"outside its range ({pair.muscle.min_length:.4f}, "
-                                          f"{pair.muscle.thread_length:.4f}] m; reduce the radius or "
-                                          f"move neutral_angle")
-                L_zero.append(lz)
-                area.append(pair.muscle.area)
-                b.append(pair.muscle.thread_length)
-                k0, k1 = pair.muscle.linear_coefficients()
-                c0.append(k0)
-                c1.append(k1)
-                L0.append(pair.muscle.rest_length)
-            n_adr = m.jnt_range[self._joint_ids[k]]
-            qn = pair.neutral_angle
-            if not n_adr[0] <= qn <= n_adr[1]:
-                raise ConfigError(f"joints.{name}.neutral_angle",
-                                  f"must lie in the joint range [{n_adr[0]:g}, {n_adr[1]:g}], got {qn:g}")
+            r = self._pairs[name].sprocket_radius
             # Fixed tendon length = coef * q: the sprocket's moment arm.
-            for t, coef in zip(self._tendon_ids[2 * k:2 * k + 2], (-pair.sprocket_radius, pair.sprocket_radius)):
+            for t, coef in zip(self._tendon_ids[2 * k:2 * k + 2], (-r, r)):
                 m.wrap_prm[m.tendon_adr[t]] = coef
             m.dof_damping[self._dof_adr[k]] = self._base_damping[k] * p["joints"][name]["damping_scale"]
-        self._L_zero, self._area, self._b = np.array(L_zero), np.array(area), np.array(b)
-        self._c0, self._c1, self._L0 = np.array(c0), np.array(c1), np.array(L0)
-        self._exact = p["muscle"]["law"] == "exact"
         for ids, tau in ((self._fast_ids, pd["time_constant"]), (self._creep_ids, pd["creep_time_constant"])):
             m.actuator_dynprm[ids, 0] = tau
             m.actuator_ctrlrange[ids] = (low, high)
@@ -246,19 +236,52 @@ class SoftArm:
     def _update_muscles(self) -> None:
         """Set each actuator's gain to the McKibben law at the current length; apply the friction."""
         m, d = self.model, self.data
-        L = self._L_zero + d.ten_length[self._tendon_ids]
-        if self._exact:
-            cos = np.minimum(L / self._b, 1.0)
-            per_bar = PASCAL_PER_BAR * self._area * (3.0 * cos * cos - 1.0)
-        else:
-            per_bar = PASCAL_PER_BAR * self._area * (self._c0 + self._c1 * (L - self._L0))
-        per_bar = np.maximum(per_bar, 0.0) * self.drift.gains  # tension per bar, >= 0
+        L = self._muscles.L_zero + d.ten_length[self._tendon_ids]
+        per_bar = np.maximum(self._muscles.tension_per_bar(L), 0.0) * self.drift.gains  # tension per bar, >= 0
         m.actuator_gainprm[self._fast_ids, 0] = -self._share_fast * per_bar
         m.actuator_gainprm[self._creep_ids, 0] = -self._share_creep * per_bar
         p_eff = self._share_fast * d.act[self._fast_act] + self._share_creep * d.act[self._creep_act]
         tension = (per_bar * p_eff).reshape(-1, 2).sum(axis=1)
         friction = self.hysteresis.torque(d.qpos[self._qpos_adr], self._mu * self._radius * tension)
         d.qfrc_applied[self._dof_adr] = friction + self._external_torque
+
+    def _dof_indices(self, dofs: Sequence[str] | None) -> np.ndarray:
+        if dofs is None:
+            return np.arange(len(DOF_NAMES))
+        if not set(dofs) <= set(DOF_NAMES):
+            raise ValueError(f"dofs: unknown {sorted(set(dofs) - set(DOF_NAMES))}; the arm's DoFs are {DOF_NAMES}")
+        return np.array([DOF_NAMES.index(n) for n in dofs], dtype=int)
+
+    def joint_ranges(self, dofs: Sequence[str] | None = None) -> np.ndarray:
+        """``(n, 2)`` joint limits (rad) of ``dofs`` (default: all five, in DOF_NAMES order)."""
+        return self.model.jnt_range[self._joint_ids[self._dof_indices(dofs)]].copy()
+
+    def set_joint_angles(self, angles: Sequence[float], dofs: Sequence[str] | None = None,
+                         forward: bool = True) -> None:
+        """Put ``dofs`` (default: all five) at ``angles`` (rad) kinematically, as a perfect
+        servo would, and recompute positions (``mj_forward``) unless ``forward`` is False.
+
+        Velocities, pressures and the hysteresis sliders are left as they are: :meth:`reset`
+        before using the arm physically again.  For tests, kinematic training and tools.
+        """
+        idx = self._dof_indices(dofs)
+        q = np.asarray(angles, dtype=float)
+        if q.shape != idx.shape:
+            raise ValueError(f"angles: need {len(idx)} values, got shape {q.shape}")
+        self.data.qpos[self._qpos_adr[idx]] = q
+        if forward:
+            mujoco.mj_forward(self.model, self.data)
+
+    def set_muscle_pressures(self, pressures: np.ndarray) -> None:
+        """Set the muscles' pressure states (bar, ``(5, 2)`` agonist/antagonist, the fast and the
+        creeping part alike: established long ago) and recompute the forces (:meth:`forward`).
+        The valve commands are not changed.  For tests and tools."""
+        p = np.asarray(pressures, dtype=float)
+        if p.shape != (len(DOF_NAMES), 2):
+            raise ValueError(f"pressures: need shape ({len(DOF_NAMES)}, 2), got {p.shape}")
+        self.data.act[self._fast_act] = p.reshape(-1)
+        self.data.act[self._creep_act] = p.reshape(-1)
+        self.forward()
 
     def forward(self) -> None:
         """Recompute positions and muscle forces for the current ``data`` state without stepping.
@@ -314,8 +337,6 @@ class SoftArm:
         (gains, ageing rates, update schedule and its random generator).  Arrays
         only (the generator's state as a JSON string), so it fits an ``.npz``.
         """
-        import json
-
         m, d = self.model, self.data
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         physics = np.empty(mujoco.mj_stateSize(m, spec))
@@ -332,8 +353,6 @@ class SoftArm:
         state, as :meth:`step` leaves them, so a state captured after ``step`` or
         ``settle`` continues bit-identically.
         """
-        import json
-
         m, d = self.model, self.data
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         physics = np.asarray(state["physics"], np.float64)
@@ -366,9 +385,11 @@ class SoftArm:
         self.model.qpos_spring[self._finger_qpos] = float(np.clip(opening, lo, hi))
 
     def open_gripper(self) -> None:
+        """Fingers to :attr:`GRIP_OPEN`."""
         self.grip(self.GRIP_OPEN)
 
     def close_gripper(self) -> None:
+        """Fingers to :attr:`GRIP_CLOSED` (they stop on an object between them)."""
         self.grip(self.GRIP_CLOSED)
 
     def finger_positions(self) -> np.ndarray:
@@ -380,15 +401,22 @@ class SoftArm:
     # ------------------------------------------------------------ observation
     @property
     def time(self) -> float:
+        """Simulated time (s) since the last :meth:`reset`."""
         return float(self.data.time)
 
-    def joint_angles(self) -> np.ndarray:
-        """Driven joints' angles (rad) as the optical encoders report them."""
+    def driven_encoder_angles(self) -> np.ndarray:
+        """The driven DoFs' angles (rad) as their optical encoders report them, in
+        :attr:`driven_joints` order."""
         return self._encode(self.data.qpos[self._qpos_adr[self._driven_idx]])
 
-    def all_joint_angles(self) -> np.ndarray:
-        """All five DoFs' encoder angles, in :data:`robot.scene.DOF_NAMES` order."""
+    def encoder_angles(self) -> np.ndarray:
+        """All five DoFs' angles (rad) as their encoders report them, in
+        :data:`cortexsim.robot.scene.DOF_NAMES` order (the fingers have their own,
+        :meth:`finger_positions`)."""
         return self._encode(self.data.qpos[self._qpos_adr])
+
+    joint_angles = _deprecated_alias("joint_angles", "driven_encoder_angles")
+    all_joint_angles = _deprecated_alias("all_joint_angles", "encoder_angles")
 
     def _encode(self, q: np.ndarray) -> np.ndarray:
         if self._counts == 0:
@@ -409,7 +437,7 @@ class SoftArm:
 
     def muscle_lengths(self) -> np.ndarray:
         """Muscle lengths ``(5, 2)`` in metres."""
-        return (self._L_zero + self.data.ten_length[self._tendon_ids]).reshape(len(DOF_NAMES), 2)
+        return (self._muscles.L_zero + self.data.ten_length[self._tendon_ids]).reshape(len(DOF_NAMES), 2)
 
     def set_external_torque(self, name: str, torque: float) -> None:
         """Apply a constant external torque (N m) to DoF ``name`` (a load, a push)."""
@@ -421,25 +449,37 @@ class SoftArm:
 
     @property
     def marker_radius(self) -> float:
+        """Radius (m) of the red sphere on the gripper that the cameras track."""
         return float(self.model.geom_size[self._marker_geom, 0])
 
     @property
-    def cameras(self):
+    def marker_geom_id(self) -> int:
+        """MuJoCo geom id of the gripper's marker sphere (e.g. to test its visibility)."""
+        return int(self._marker_geom)
+
+    @property
+    def gripper_threshold(self) -> RedThreshold:
+        """The colour threshold (:class:`cortexsim.robot.vision.RedThreshold`) that finds the marker."""
+        if self._threshold is None:
+            from .vision import RedThreshold
+            self._threshold = RedThreshold.from_preset(self.preset["vision"])
+        return self._threshold
+
+    @property
+    def cameras(self) -> StereoCameras:
         """The stereo cameras (created on first use; needs working OpenGL)."""
         if self._cameras is None:
             from .cameras import StereoCameras
-            from .vision import RedThreshold
             c = self.preset["cameras"]
             self._cameras = StereoCameras(self.model, c["names"], c["width"], c["height"])
-            self._threshold = RedThreshold.from_preset(self.preset["vision"])
         return self._cameras
 
     def observe(self) -> dict[str, Any]:
         """What the controller sees: camera frames and the detected gripper pixels.
 
         Returns ``{"images": [rgb_left, rgb_right], "gripper_px": array([u1, v1, u2, v2]),
-        "joint_angles": encoder angles}``; ``u, v`` in the convention of
-        :mod:`robot.cameras`, NaN where a camera does not see the gripper.
+        "joint_angles": driven_encoder_angles()}``; ``u, v`` in the convention of
+        :mod:`cortexsim.robot.cameras`, NaN where a camera does not see the gripper.
         """
         from .vision import jpeg_round_trip, locate_gripper
         cams = self.cameras
@@ -447,11 +487,12 @@ class SoftArm:
         frames = [jpeg_round_trip(f, quality) for f in cams.render(self.data)]
         px = []
         for f in frames:
-            det = locate_gripper(f, self._threshold)
+            det = locate_gripper(f, self.gripper_threshold)
             px += [det.u, det.v]
-        return {"images": frames, "gripper_px": np.array(px), "joint_angles": self.joint_angles()}
+        return {"images": frames, "gripper_px": np.array(px), "joint_angles": self.driven_encoder_angles()}
 
     def close(self) -> None:
+        """Release the cameras' rendering context (the arm stays usable without cameras)."""
         if self._cameras is not None:
             self._cameras.close()
             self._cameras = None

@@ -1,11 +1,11 @@
-"""The three experiments of the seed's Fig. 7 on the simulated arm.
+"""The three experiments of Schulten & Zeller's Fig. 7 on the simulated arm.
 
 Fig. 7 (Hesselroth et al. 1994) shows, for joint 1 of the SoftArm:
 (top) the slow relaxation to the final position after a pressure step,
 (middle) hysteresis when pressures are stepped by a constant increment up to
 an extreme and back, (bottom) the long-term drift of the position while the
 total pressure is repeatedly changed by +-1 %.  Each function drives one DoF
-of a :class:`robot.arm.SoftArm` (with the others held) and returns arrays.
+of a :class:`cortexsim.robot.arm.SoftArm` (with the others held) and returns arrays.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ def _hold_command(arm: SoftArm) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _angle(arm: SoftArm, dof: str) -> float:
-    return float(arm.all_joint_angles()[DOF_NAMES.index(dof)])
+    return float(arm.encoder_angles()[DOF_NAMES.index(dof)])
 
 
 def _send(arm: SoftArm, mean: np.ndarray, diff: np.ndarray) -> None:

@@ -7,7 +7,7 @@ continues one.  ``evaluate FILE`` measures a saved controller (or an untrained
 one from a preset) on seeded targets (docs/robot_learning.md).
 
 The lead's CLI calls :func:`register` with the ``add_subparsers()`` object of
-its ``robot`` command.  Standalone: ``python -m robot.cli demo --out demo.png``.
+its ``robot`` command.  Standalone: ``python -m cortexsim.robot.cli demo --out demo.png``.
 An output ending in ``.png`` is an image strip (one row per move: both
 cameras, detected gripper marked); ``.mp4``/``.avi`` a video of the motion.
 """
@@ -21,8 +21,14 @@ from pathlib import Path
 import numpy as np
 
 from cortexsim.errors import CortexsimError
+from cortexsim.validation import MAX_COUNT, check_int, check_number, check_output_file, check_output_folder
 
 from .scene import DEFAULT_PRESET
+
+# Upper bounds of the demo's options: beyond them a demo is no demo but hours of simulation.
+MAX_DEMO_MOVES, MAX_MOVE_TIME_S, MAX_FPS = 10_000, 60.0, 240
+# Evaluation simulates every target: a million is already days.
+MAX_TARGETS = 1_000_000
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -65,8 +71,10 @@ def run_train(args: argparse.Namespace) -> int:
     from .controllers.training import train
 
     try:
-        if args.checkpoint_every < 1:
-            raise CortexsimError("--checkpoint-every must be >= 1")
+        check_int(args.checkpoint_every, "--checkpoint-every", 1, MAX_COUNT)
+        check_int(args.seed, "--seed", 0, MAX_COUNT)
+        if args.steps is not None:
+            check_int(args.steps, "--steps", 0, MAX_COUNT)
         if args.resume is not None:
             settings, out = None, Path(args.resume)
         else:
@@ -74,7 +82,7 @@ def run_train(args: argparse.Namespace) -> int:
                 raise CortexsimError("train: name a controller (trn, kohonen, dls or a preset) or --resume DIR")
             settings = _settings_from(args.controller)
             kind = settings["controller"]["kind"]
-            out = Path(args.out or f"runs/robot_{kind}_s{args.seed}")
+            out = check_output_folder(args.out or f"runs/robot_{kind}_s{args.seed}")
         steps = args.steps
         if steps is None and settings is not None:
             steps = 0 if settings["controller"]["kind"] == "dls" else settings["controller"]["n_steps"]
@@ -106,17 +114,19 @@ def run_evaluate(args: argparse.Namespace) -> int:
 
     from .controllers import build_controller, make_plant, make_targets
     from .controllers.evaluation import evaluate_controller
-    from .controllers.store import load_controller
+    from .controllers.store import load_controller, read_controller_file
 
     try:
-        if args.targets < 1:
-            raise CortexsimError("--targets must be >= 1")
+        check_int(args.targets, "--targets", 1, MAX_TARGETS)
+        check_int(args.seed, "--seed", 0, MAX_COUNT)
+        if args.average is not None:
+            check_int(args.average, "--average", 1, MAX_COUNT)
         path = Path(args.controller_file)
-        from_preset = path.suffix == ".toml" or args.controller_file in ("trn", "kohonen", "dls")
+        from_preset = path.suffix == ".toml" or (not path.exists() and path.suffix != ".npz")
         if from_preset:
             settings, seed, steps = _settings_from(args.controller_file), 0, 0
         else:
-            _, meta = load_controller_meta(path)
+            _, meta = read_controller_file(path)
             settings, seed, steps = meta["settings"], int(meta["seed"]), int(meta["steps"])
         plant = make_plant(settings, args.seed)
         generator = make_targets(settings)
@@ -152,16 +162,6 @@ def run_evaluate(args: argparse.Namespace) -> int:
         return 2
 
 
-def load_controller_meta(path: Path):
-    from cortexsim.io import load_npz
-    if not path.is_file():
-        raise CortexsimError(f"controller file not found: {path}")
-    try:
-        return load_npz(path)
-    except (OSError, ValueError) as exc:
-        raise CortexsimError(f"{path} is not a controller file: {exc}") from None
-
-
 def _mark(frame: np.ndarray, u: float, v: float) -> np.ndarray:
     import cv2
     out = frame.copy()
@@ -186,9 +186,11 @@ def run_demo(args: argparse.Namespace) -> int:
     from .output import write_atomic, write_sidecar
 
     try:
-        if args.moves < 1 or args.move_time <= 0 or args.fps < 1:
-            raise CortexsimError("--moves, --move-time and --fps must be positive")
-        out = Path(args.out)
+        check_int(args.moves, "--moves", 1, MAX_DEMO_MOVES)
+        check_number(args.move_time, "--move-time", 0.0, MAX_MOVE_TIME_S, low_open=True)
+        check_int(args.fps, "--fps", 1, MAX_FPS)
+        check_int(args.seed, "--seed", 0, MAX_COUNT)
+        out = check_output_file(args.out)
         video = out.suffix.lower() in (".mp4", ".avi")
         if not video and out.suffix.lower() != ".png":
             raise CortexsimError(f"--out: use a .png (image strip) or .mp4/.avi (video), got {out.name}")
@@ -240,7 +242,7 @@ def run_demo(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m robot.cli", description="SoftArm robot world")
+    parser = argparse.ArgumentParser(prog="python -m cortexsim.robot.cli", description="SoftArm robot world")
     register(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(argv)
     return args.func(args)

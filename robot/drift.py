@@ -1,4 +1,4 @@
-"""Long-term drift of the muscles' gains (seed Fig. 7 bottom).
+"""Long-term drift of the muscles' gains (Schulten & Zeller Fig. 7 bottom).
 
 Wear, temperature and creep of the rubber slowly change how much force each
 rubbertuator makes at a given pressure, so the pressure-to-position relation
@@ -25,7 +25,7 @@ Because agonist and antagonist age differently, the difference of their
 forces, and with it every joint's equilibrium at a given pressure command,
 moves steadily in one direction: unlike the wander, this error grows without
 bound for a map that stops learning.  Its parameters come from the controller
-preset (``[arm] aging_rate``, ``aging_spread``; :mod:`robot.controllers.settings`)
+preset (``[arm] aging_rate``, ``aging_spread``; :mod:`cortexsim.robot.controllers.settings`)
 or a SoftArm preset dict's ``drift`` section.
 """
 

@@ -2,12 +2,12 @@
 
 MuJoCo's Python bindings read ``MUJOCO_GL`` once, when ``mujoco`` is first
 imported, so the backend must be chosen before that.  :func:`configure`
-(called by ``import robot``) therefore probes the candidates -- ``egl`` then
+(called by ``import cortexsim.robot``) therefore probes the candidates -- ``egl`` then
 ``osmesa`` (Mesa's software rasteriser; both come from Debian's Mesa packages)
 -- each in a *subprocess*, because a broken GL driver can crash or hang the
 process that tries it, and sets ``MUJOCO_GL`` to the first that renders.  A
 ``MUJOCO_GL`` set by the user is probed but never overridden.  Physics never
-needs GL; only :class:`robot.cameras.StereoCameras` calls :func:`require`,
+needs GL; only :class:`cortexsim.robot.cameras.StereoCameras` calls :func:`require`,
 which raises :class:`~cortexsim.errors.RenderingError` naming the packages.
 """
 

@@ -27,7 +27,7 @@ The *linearised* law is the tangent at ``L0``:
 
 which MuJoCo's affine actuator gain represents exactly; the exact law is
 obtained by re-linearising at the current length every physics step
-(see :mod:`robot.arm`).
+(see :mod:`cortexsim.robot.arm`).
 """
 
 from __future__ import annotations

@@ -1,44 +1,43 @@
-"""Atomic output files with a JSON provenance sidecar (preset, seed, versions)."""
+"""Robot output files: atomic writes through a temporary path, and a JSON provenance sidecar.
+
+Atomic writes and the version record are :mod:`cortexsim.io`'s (:func:`~cortexsim.io.atomic_write_bytes`,
+:func:`~cortexsim.io.atomic_write_json`, :func:`~cortexsim.io.atomic_savefig`,
+:func:`~cortexsim.io.versions`).  This module adds what the robot needs beyond them:
+:func:`write_atomic` for writers that need a file name (OpenCV's video and image writers), and
+:func:`write_sidecar`, whose version record adds OpenCV (it decodes the camera frames) and the
+OpenGL backend ``MUJOCO_GL`` (it renders them).
+"""
 
 from __future__ import annotations
 
-import json
 import os
-import platform
-import sys
 import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
+from cortexsim.io import atomic_write_bytes, atomic_write_json, versions
 
-def versions() -> dict[str, str]:
+
+def robot_versions() -> dict[str, str]:
+    """:func:`cortexsim.io.versions` plus OpenCV's version and the ``MUJOCO_GL`` backend."""
     import cv2
-    import mujoco
-    import numpy
 
-    return {"python": sys.version.split()[0], "platform": platform.platform(), "mujoco": mujoco.__version__,
-            "opencv": cv2.__version__, "numpy": numpy.__version__,
-            "MUJOCO_GL": os.environ.get("MUJOCO_GL", "")}
+    return {**versions(), "opencv": cv2.__version__, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "")}
 
 
 def write_atomic(path: str | Path, write: Callable[[Path], None]) -> Path:
-    """Call ``write(tmp)`` on a temporary file beside ``path``, then ``os.replace`` it into place."""
+    """Call ``write(tmp)`` on a temporary file with ``path``'s name (so its suffix chooses the
+    format), then move its bytes into place atomically (:func:`cortexsim.io.atomic_write_bytes`)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    with tempfile.TemporaryDirectory(prefix="cortexsim-") as tmp_dir:
+        tmp = Path(tmp_dir) / path.name
+        write(tmp)
+        return atomic_write_bytes(path, tmp.read_bytes())
 
 
 def write_sidecar(path: str | Path, record: dict[str, Any]) -> Path:
-    """``<path>.json`` next to an output, recording how it was made."""
+    """``<path>.json`` next to an output, recording how it was made (``record``, the output's
+    name and :func:`robot_versions`)."""
     path = Path(path)
-    full = dict(record, output=path.name, versions=versions())
-    side = path.with_name(path.name + ".json")
-    return write_atomic(side, lambda tmp: tmp.write_text(json.dumps(full, indent=2, default=str) + "\n"))
+    full = dict(record, output=path.name, versions=robot_versions())
+    return atomic_write_json(path.with_name(path.name + ".json"), full)

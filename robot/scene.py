@@ -9,11 +9,11 @@ cylinder, lights and cameras live in ``scenes/softarm.xml`` and its includes.
 
 ``scenes/softarm/muscles.xml`` (tendons and actuators) is *generated* from the
 default preset by :func:`muscles_xml` so that the scene also works standalone
-(e.g. in MuJoCo's viewer); :class:`robot.arm.SoftArm` re-applies the preset it
+(e.g. in MuJoCo's viewer); :class:`cortexsim.robot.arm.SoftArm` re-applies the preset it
 is given to the compiled model, so a preset never disagrees with the physics.
 Regenerate after changing the default preset::
 
-    python -m robot.scene scenes/softarm.toml > scenes/softarm/muscles.xml
+    python -m cortexsim.robot.scene scenes/softarm.toml > scenes/softarm/muscles.xml
 """
 
 from __future__ import annotations
@@ -24,8 +24,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from cortexsim.config import Field, load_toml, non_negative, positive, validate
+from cortexsim.config import Field, file_name, load_toml, non_negative, positive, resolve_preset, validate
 from cortexsim.errors import ConfigError
+from cortexsim.catalog import SCENES_DIR
 
 from .muscles import PASCAL_PER_BAR, McKibbenMuscle
 
@@ -33,7 +34,6 @@ from .muscles import PASCAL_PER_BAR, McKibbenMuscle
 #: a two-axis shoulder (yaw, pitch), the elbow, the wrist and gripper rotation.
 DOF_NAMES: tuple[str, ...] = ("shoulder_yaw", "shoulder_pitch", "elbow", "wrist", "gripper_roll")
 
-SCENES_DIR = Path(__file__).resolve().parent.parent / "scenes"
 DEFAULT_PRESET = SCENES_DIR / "softarm.toml"
 THREE_DOF_PRESET = SCENES_DIR / "softarm_3dof.toml"
 
@@ -68,7 +68,8 @@ def _unique_dofs(names: list[str]) -> bool:
 
 SCHEMA: dict[str, Any] = {
     "scene": {
-        "mjcf": Field(str, default="softarm.xml", doc="MJCF file, relative to the preset"),
+        "mjcf": Field(str, default="softarm.xml", check=file_name, describe="a file name",
+                      doc="MJCF file, relative to the preset (else a shipped scene of that name)"),
         "timestep": Field(float, default=0.002, check=lambda x: 0 < x <= 0.01,
                           describe="in (0, 0.01] seconds"),
     },
@@ -110,7 +111,10 @@ SCHEMA: dict[str, Any] = {
                                 doc="std of each muscle's relative gain (Ornstein-Uhlenbeck)"),
         "time_constant": Field(float, check=positive, describe="> 0 seconds",
                                doc="correlation time of the gain random walk"),
-        "update_period": Field(float, default=0.1, check=positive, describe="> 0 seconds"),
+        # bounded below: the drift catches up update by update, and a vanishing
+        # period would never catch up
+        "update_period": Field(float, default=0.1, check=lambda x: 0.001 <= x <= 3600,
+                               describe="in [0.001, 3600] seconds"),
         "aging_rate": Field(float, default=0.0, check=lambda x: 0 <= x <= 10, describe="in [0, 10] per hour",
                             doc="mean relative gain lost per hour of simulated time (rubber fatigue; 0: off)"),
         "aging_spread": Field(float, default=0.5, check=lambda x: 0 <= x <= 2, describe="in [0, 2]",
@@ -156,11 +160,24 @@ class JointMuscles:
         return L0 + r * qn, L0 - r * qn
 
 
+def beside_or_shipped(base: Path, name: str, field: str) -> Path:
+    """The file ``name`` relative to the folder ``base`` (a preset's), else the shipped one of that name.
+
+    So a copy of a shipped preset, edited elsewhere, still finds ``softarm.xml``
+    or ``softarm_3dof.toml``.  ``field`` is named if ``name`` is no usable path.
+    """
+    try:
+        own, shipped = (base / name).resolve(), (SCENES_DIR / name).resolve()
+    except (OSError, ValueError, RuntimeError):  # a NUL byte, a symlink loop
+        raise ConfigError(field, f"is not a usable file name: {name!r}") from None
+    return own if own.exists() or not shipped.exists() else shipped
+
+
 def load_preset(path: str | Path = DEFAULT_PRESET) -> dict[str, Any]:
     """Read and validate a preset; resolve ``scene.mjcf`` to an absolute path."""
-    path = Path(path)
+    path = resolve_preset(path)
     data = validate(load_toml(path), SCHEMA)
-    mjcf = (path.parent / data["scene"]["mjcf"]).resolve()
+    mjcf = beside_or_shipped(path.parent, data["scene"]["mjcf"], "scene.mjcf")
     if not mjcf.is_file():
         raise ConfigError("scene.mjcf", f"file not found: {mjcf}")
     data["scene"]["mjcf"] = str(mjcf)
@@ -173,6 +190,9 @@ def _check_cross_fields(p: dict[str, Any]) -> None:
     low, high = p["control"]["pressure_range"]
     for name in DOF_NAMES:
         j = p["joints"][name]
+        if not low <= j["mean_pressure"] <= high:
+            raise ConfigError(f"joints.{name}.mean_pressure", f"must be within control.pressure_range "
+                                                              f"[{low:g}, {high:g}], got {j['mean_pressure']:g}")
         for side, value in (("agonist", j["mean_pressure"] + j["pressure_difference"] / 2),
                             ("antagonist", j["mean_pressure"] - j["pressure_difference"] / 2)):
             if not low <= value <= high:
@@ -242,7 +262,7 @@ def muscles_xml(preset: dict[str, Any]) -> str:
                     f'    <general name="{muscle}_{suffix}" tendon="{muscle}" dyntype="filterexact" '
                     f'dynprm="{tau:.6g}" gaintype="affine" gainprm="{g0:.9g} {g1:.9g} 0" '
                     f'ctrlrange="{low:g} {high:g}" forcerange="-1e6 0"/>')
-    return ("<!-- Generated by `python -m robot.scene scenes/softarm.toml`; do not edit by hand. -->\n"
+    return ("<!-- Generated by `python -m cortexsim.robot.scene scenes/softarm.toml`; do not edit by hand. -->\n"
             "<mujoco>\n  <tendon>\n" + "\n".join(tendons) + "\n  </tendon>\n"
             "  <actuator>\n" + "\n".join(actuators) + "\n  </actuator>\n</mujoco>\n")
 

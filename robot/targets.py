@@ -4,7 +4,7 @@ A target is a point the gripper can reach: the settled gripper position of a
 random pressure command from the workspace box, on a *nominal* copy of the arm
 (no drift, no hysteresis, no creep, so that the target does not depend on the
 arm's history).  The controller is given only its projection into the two
-cameras ``(u1, v1, u2, v2)`` (:func:`robot.cameras.project_points`), as the real
+cameras ``(u1, v1, u2, v2)`` (:func:`cortexsim.robot.cameras.project_points`), as the real
 system saw a target object through its cameras; the 3-D position is kept for
 evaluation in millimetres.  Targets too close to an image border are redrawn.
 """

@@ -1,4 +1,4 @@
-"""Colour-blob detection in a camera frame, as the SoftArm's vision (seed Fig. 9).
+"""Colour-blob detection in a camera frame, as the SoftArm's vision (Schulten & Zeller Fig. 9).
 
 The real system received JPEG frames from its frame grabber, decoded them,
 separated one colour (red for the gripper), thresholded and took the centre of
@@ -10,7 +10,7 @@ mask's image moments,
     u = m10 / m00 + 1/2,   v = m01 / m00 + 1/2,
 
 the ``+1/2`` converting OpenCV's integer pixel indices to the pixel-centre
-convention of :mod:`robot.cameras` (pixel ``(j, i)`` is centred at
+convention of :mod:`cortexsim.robot.cameras` (pixel ``(j, i)`` is centred at
 ``(j + 1/2, i + 1/2)``).  A blob with fewer than ``min_area`` pixels, or one
 touching the image border (the object partly out of view, where the centroid
 would be biased), is reported as not visible: ``(nan, nan)``.

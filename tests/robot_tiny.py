@@ -27,7 +27,7 @@ n_corrections = 1
 
 def write_tiny_preset(path: Path, n_units: int, n_steps: int, settle_time: float) -> Path:
     """Write the preset to ``path`` (its arm preset from the shipped scenes) and return the path."""
-    from robot.scene import SCENES_DIR
+    from cortexsim.robot.scene import SCENES_DIR
 
     path.write_text(TEMPLATE.format(scenes=SCENES_DIR, n_units=n_units, n_steps=n_steps,
                                     settle_time=settle_time))

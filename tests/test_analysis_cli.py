@@ -35,7 +35,7 @@ def runs(tmp_path_factory) -> list[Path]:
 
 
 def parse(argv: list[str]) -> argparse.Namespace:
-    """Parse as the lead's CLI would after calling ``register``."""
+    """Parse as the main `cortexsim` CLI would after calling ``register``."""
     parser = argparse.ArgumentParser(prog="cortexsim")
     register(parser.add_subparsers(dest="command", required=True))
     return parser.parse_args(argv)
@@ -130,7 +130,7 @@ def test_bad_inputs_give_clear_errors(tmp_path, capsys):
         start_run(tiny_config(3), unfinished, progress=False, stop_after=2000)
     with pytest.raises(ConfigError, match=r"unfinished.*cortexsim resume"):
         run_cli("analyse", str(unfinished))
-    # the standalone entry point prints one line and exits 2, as the lead's CLI does for CortexsimError
+    # the standalone entry point prints one line and exits 2, as the main `cortexsim` CLI does for CortexsimError
     assert main(["analyse", str(unfinished)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and "unfinished" in err and err.count("\n") == 1

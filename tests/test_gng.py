@@ -52,5 +52,5 @@ def test_same_seed_same_network_and_state_round_trip():
                                       (dict(insert_every=0), "insert_every"), (dict(decay=0.0), "decay")])
 def test_bad_parameters_name_the_field(kw, field):
     with pytest.raises(ConfigError) as err:
-        GrowingNeuralGas(**kw)
+        GrowingNeuralGas(**kw).fit(_square(50, 0))
     assert err.value.field == field

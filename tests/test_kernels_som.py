@@ -1,4 +1,4 @@
-"""The Taichi kernels against plain numpy implementations of the equations."""
+"""The BMU, Kohonen and elastic-net kernels against the numpy references of tests/reference.py."""
 
 from __future__ import annotations
 
@@ -82,39 +82,22 @@ def test_truncation_is_bounded_by_cutoff(cpu):
     assert 0 < err <= np.exp(-8) * np.sqrt(2) + 1e-6
 
 
-def _elastic_net_reference(y, v, H, W, K, alpha, beta, torus):
-    y = y.astype(np.float64)
-    d = ((v[None, :] - y) ** 2).sum(1)
-    a = np.exp(-(d - d.min()) / (2 * K * K))
-    wj = a / a.sum()
-    g = y.reshape(H, W, -1)
-    if torus:
-        lap = (np.roll(g, 1, 0) + np.roll(g, -1, 0) + np.roll(g, 1, 1) + np.roll(g, -1, 1) - 4 * g)
-    else:
-        lap = np.zeros_like(g)
-        lap[1:] += g[:-1] - g[1:]
-        lap[:-1] += g[1:] - g[:-1]
-        lap[:, 1:] += g[:, :-1] - g[:, 1:]
-        lap[:, :-1] += g[:, 1:] - g[:, :-1]
-    return y + alpha * (wj[:, None] * (v[None, :] - y) + beta * K * lap.reshape(H * W, -1))
-
-
 @pytest.mark.parametrize("torus", [True, False], ids=["torus", "plane"])
 @pytest.mark.parametrize("mode", ["serial", "parallel"])
 def test_elastic_net_steps_equal_numpy(arch, torus, mode):
     H, W, D = 6, 5, 3
     rng = np.random.default_rng(3)
-    y0 = rng.random((H * W, D)).astype(np.float32)
+    w0 = rng.random((H * W, D)).astype(np.float32)
     x = rng.random((12, D)).astype(np.float32)
     K = np.linspace(0.5, 0.2, 12).astype(np.float32)
     alpha = np.full(12, 0.3, np.float32)
     k = make_elastic_net_kernel(H, W, D, (0.0,) * D, torus, mode)
-    yt = y0.copy()
-    k.train(yt, x, K, alpha, 0.4, 0, 12)
-    yr = y0.astype(np.float64)
+    wt = w0.copy()
+    k.train(wt, x, K, alpha, 0.4, 0, 12)
+    wr = w0.astype(np.float64)
     for t in range(12):
-        yr = _elastic_net_reference(yr, x[t].astype(np.float64), H, W, float(K[t]), 0.3, 0.4, torus)
-    np.testing.assert_allclose(yt, yr, atol=2e-5)
+        wr = ref.elastic_net_step(wr, x[t].astype(np.float64), (H, W), float(K[t]), 0.3, 0.4, torus)
+    np.testing.assert_allclose(wt, wr, atol=2e-5)
 
 
 @pytest.mark.parametrize("mode", ["serial", "parallel"])
@@ -131,8 +114,37 @@ def test_output_dimensions_are_learned_but_not_matched(arch, mode):
     k.train(wt, x, sig, eps, win, 0, 30)
     wr = w0.astype(np.float64)
     for t in range(30):
-        s = int(np.argmin(((x[t, :M] - wr[:, :M]) ** 2).sum(1)))
+        wr, s = ref.kohonen_step(wr, x[t], (H, W), 1.3, 0.4, True, n_match=M)
         assert win[t] == s
-        h = np.exp(-ref.lattice_d2((H, W), s, True) / (2 * 1.3 ** 2))
-        wr += 0.4 * h[:, None] * (x[t] - wr)
+    np.testing.assert_allclose(wt, wr, atol=2e-5)
+
+
+@pytest.mark.parametrize("mode", ["serial", "parallel"])
+def test_winner_search_on_a_sheet_of_several_argmin_levels(arch, mode):
+    """70 x 70 = 4,900 units: the parallel blocked arg-min takes two levels of partial
+    minima (77, then 2) and the serial one a tail outside its 8 lanes (4,900 = 8 * 612 + 4).
+    Exact ties across blocks and lanes keep the lowest index, as numpy.argmin."""
+    if mode == "serial" and arch != "cpu":
+        pytest.skip("lavapipe stops a one-thread loop over 4,900 units x steps (65,535 iterations)")
+    H = W = 70
+    rng = np.random.default_rng(8)
+    w0 = rng.random((H * W, 2)).astype(np.float32)
+    for copy in (4899, 3001, 130, 4097):  # duplicates of unit 4096, in and beyond its block
+        w0[copy] = w0[4096]
+    x = rng.random((6, 2)).astype(np.float32)
+    x[0] = w0[4096]  # distance 0 to 130, 3001, 4096, 4097, 4899: the winner is 130
+    x[3] = w0[4096]
+    sig = np.full(6, 0.5, np.float32)  # a narrow neighbourhood: the copies stay apart
+    eps = np.full(6, 0.2, np.float32)
+    k = make_som_kernel(H, W, 2, (1.0, 0.0), True, mode, 4.0)
+    wt, win = w0.copy(), np.zeros(6, np.int32)
+    k.train(wt, x, sig, eps, win, 0, 6)
+    wr = w0.astype(np.float64)
+    wins = []
+    for t in range(6):
+        wr, s = ref.kohonen_step(wr, x[t].astype(np.float64), (H, W), 0.5, 0.2, True, (1.0, 0.0),
+                                 truncate=4.0)
+        wins.append(s)
+    assert win[0] == 130
+    np.testing.assert_array_equal(win, wins)
     np.testing.assert_allclose(wt, wr, atol=2e-5)

@@ -17,7 +17,7 @@ def test_chain_unfolds_into_ordered_map(arch):
     som = cortexsim.SOM(shape=(1, 30), topology="plane", sigma=(8.0, 0.7), epsilon=(0.5, 0.02),
                         n_steps=20_000, random_state=3, arch=arch)
     som.fit(X)
-    w = som.weights[0, :, 0]
+    w = som.weights_[0, :, 0]
     d = np.diff(w)
     assert (d > 0).all() or (d < 0).all(), w
     assert som.topographic_error(X[:5000]) < 0.02
@@ -34,7 +34,7 @@ def test_sheet_unfolds_on_square(arch):
     # ordered: topographic error small, and the weights' rows/columns are monotone in one
     # coordinate each (up to the map's orientation)
     assert som.topographic_error(X[:5000]) < 0.05
-    w = som.weights
+    w = som.weights_
     assert som.quantization_error(X[:5000]) < 0.06
     gx = np.sign(np.diff(w[..., 0], axis=1)).mean()
     gy = np.sign(np.diff(w[..., 1], axis=0)).mean()
@@ -46,9 +46,9 @@ def test_sheet_unfolds_on_square(arch):
 def test_same_seed_same_weights_different_seed_differs(cpu):
     src = CorticalFeatures(extent=(16, 16), q=3.0, z=2.0)
     kw = dict(shape=(16, 16), sigma=(4.0, 1.0), epsilon=(0.2, 0.05), n_steps=6000, arch="cpu")
-    a = cortexsim.SOM(random_state=7, **kw).fit(src).weights
-    b = cortexsim.SOM(random_state=7, **kw).fit(src).weights
-    c = cortexsim.SOM(random_state=8, **kw).fit(src).weights
+    a = cortexsim.SOM(random_state=7, **kw).fit(src).weights_
+    b = cortexsim.SOM(random_state=7, **kw).fit(src).weights_
+    c = cortexsim.SOM(random_state=8, **kw).fit(src).weights_
     np.testing.assert_array_equal(a, b)
     assert np.abs(a - c).max() > 0.1
 
@@ -57,16 +57,16 @@ def test_chunking_does_not_change_the_result(cpu):
     """Online semantics are exact: chunk boundaries (kernel launches) change nothing."""
     src = CorticalFeatures(extent=(12, 12), q=3.0, z=2.0)
     kw = dict(shape=(12, 12), sigma=(4.0, 1.0), n_steps=9000, random_state=1, arch="cpu")
-    a = cortexsim.SOM(chunk_size=65_536, **kw).fit(src).weights
-    b = cortexsim.SOM(chunk_size=1_000, **kw).fit(src).weights
+    a = cortexsim.SOM(chunk_size=65_536, **kw).fit(src).weights_
+    b = cortexsim.SOM(chunk_size=1_000, **kw).fit(src).weights_
     np.testing.assert_array_equal(a, b)
 
 
 def test_serial_and_parallel_modes_agree(cpu):
     src = CorticalFeatures(extent=(10, 10), q=2.0, z=1.0)
     kw = dict(shape=(10, 10), sigma=(3.0, 1.0), n_steps=3000, random_state=2, arch="cpu")
-    a = cortexsim.SOM(kernel_mode="serial", **kw).fit(src).weights
-    b = cortexsim.SOM(kernel_mode="parallel", **kw).fit(src).weights
+    a = cortexsim.SOM(kernel_mode="serial", **kw).fit(src).weights_
+    b = cortexsim.SOM(kernel_mode="parallel", **kw).fit(src).weights_
     np.testing.assert_allclose(a, b, atol=1e-4)
 
 
@@ -77,7 +77,7 @@ def test_partial_fit_presents_rows_in_order(cpu):
     kw = dict(shape=(6, 6), sigma=(2.0, 0.5), n_steps=2000, random_state=0, arch="cpu")
     a = cortexsim.SOM(**kw).partial_fit(X[:700]).partial_fit(X[700:])
     b = cortexsim.SOM(**kw).partial_fit(X)
-    np.testing.assert_array_equal(a.weights, b.weights)
+    np.testing.assert_array_equal(a.weights_, b.weights_)
     assert a.t_ == 2000
 
 
@@ -90,7 +90,7 @@ def test_transform_predict_shapes_and_consistency(cpu):
     rc = som.transform(X)
     assert rc.shape == (500, 2)
     np.testing.assert_array_equal(rc[:, 0] * 7 + rc[:, 1], idx)
-    w = som.weights.reshape(-1, 2)
+    w = som.weights_.reshape(-1, 2)
     brute = np.argmin(((X[:, None] - w[None]) ** 2).sum(-1), axis=1)
     np.testing.assert_array_equal(idx, brute)
 
@@ -100,7 +100,7 @@ def test_periodic_inputs_wrap(cpu):
     src = CorticalFeatures(extent=(16, 16), periodic=True, q=0.0, z=0.0)
     som = cortexsim.SOM(shape=(16, 16), sigma=(5.0, 1.0), n_steps=20_000, random_state=1,
                         init="retinotopic", arch="cpu").fit(src)
-    w = som.weights
+    w = som.weights_
     assert (w[..., :2] >= 0).all() and (w[..., :2] < 16).all()
     # neighbouring units are close the short way round: retinotopy is smooth on the torus
     dx = np.diff(np.concatenate([w[..., 0], w[:, :1, 0]], axis=1), axis=1)
@@ -117,7 +117,7 @@ def test_elastic_net_forms_smooth_retinotopy(arch):
     # a 10x10 net evenly spread over the unit square has a mean error ~0.038
     assert en.quantization_error(X[:3000]) < 0.06
     assert en.topographic_error(X[:3000]) < 0.02
-    w = en.weights
+    w = en.weights_
     assert w[..., 0].max() - w[..., 0].min() > 0.7  # spread out, not collapsed by the tension
 
 
@@ -149,5 +149,5 @@ def test_nan_input_is_refused(cpu):
 
 def test_unstable_elastic_net_is_refused():
     with pytest.raises(ConfigError) as err:
-        cortexsim.ElasticNet(k_width=5.0, alpha=0.5, beta=1.0)
+        cortexsim.ElasticNet(k_width=5.0, alpha=0.5, beta=1.0).fit(np.random.rand(10, 2))
     assert err.value.field == "beta"

@@ -1,4 +1,4 @@
-"""Issue 4's acceptance on the seed's Figs. 2 and 3 (slow: run with -m slow)."""
+"""Acceptance of the topology representing network on Schulten & Zeller's Figs. 2 and 3 (slow: run with -m slow)."""
 
 from __future__ import annotations
 

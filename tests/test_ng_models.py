@@ -36,7 +36,7 @@ def test_chunking_and_resume_do_not_change_the_run(cpu):
 
     src = ArraySource(x)
     a = NeuralGas(chunk_size=777, **kw)  # odd chunks cross the stimulus blocks
-    a._start(src)  # what fit() does before training
+    a.initialize(src)  # what fit() does before training
     a.train_steps(src, 5000)
     b = NeuralGas(**kw)
     b.set_state(a.get_state(), src)
@@ -91,12 +91,12 @@ def test_trn_graph_exports(cpu):
 ])
 def test_bad_parameters_name_the_field(kw, field):
     with pytest.raises(ConfigError) as err:
-        NeuralGas(**kw)
+        NeuralGas(**kw).fit(clustered(50))
     assert err.value.field == field
 
 
 def test_trn_refuses_too_many_units_and_bad_lifetime():
     with pytest.raises(ConfigError, match="n_units"):
-        TopologyRepresentingNetwork(100_000)
+        TopologyRepresentingNetwork(100_000).fit(clustered(50))
     with pytest.raises(ConfigError, match="lifetime"):
-        TopologyRepresentingNetwork(10, lifetime=(0, 5))
+        TopologyRepresentingNetwork(10, lifetime=(0, 5)).fit(clustered(50))

@@ -81,7 +81,7 @@ def _run(ratio: float, seed: int, steps: int, every: int = 2000) -> list[np.ndar
     snaps = []
     for _ in range(steps // 2 // every):
         m.train_steps(src, every)
-        snaps.append(m.weights[..., 4])
+        snaps.append(m.weights_[..., 4])
     return snaps
 
 

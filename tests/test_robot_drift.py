@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cortexsim.errors import ConfigError
-from robot.drift import AGING_FLOOR, GainDrift
+from cortexsim.robot.drift import AGING_FLOOR, GainDrift
 
 
 def _run(drift: GainDrift, seconds: float, dt: float = 1.0) -> np.ndarray:
@@ -60,8 +60,8 @@ def test_state_round_trip_continues_the_random_stream():
 
 
 def test_ageing_settings_are_validated_and_reach_the_arm():
-    from robot.arm import SoftArm
-    from robot.controllers import load_settings
+    from cortexsim.robot.arm import SoftArm
+    from cortexsim.robot.controllers import load_settings
 
     base = {"arm": {"preset": "softarm_3dof.toml"},
             "workspace": {"pressure_low": [-1.0] * 3, "pressure_high": [1.0] * 3},

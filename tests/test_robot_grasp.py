@@ -1,22 +1,10 @@
 """Grasp mechanics: fingers close on the cylinder and hold it off the table (scripted approach)."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
-import pytest
 
-from robot.arm import SoftArm
-from robot.scene import SCENES_DIR
-
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def _demo():
-    spec = importlib.util.spec_from_file_location("fig_grasp_demo", ROOT / "figures" / "fig_grasp_demo.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+from cortexsim.robot.arm import SoftArm
+from cortexsim.robot.scene import SCENES_DIR
+from cortexsim.robot.scripted_grasp import SCRIPTED_GRASP_PRESET, cylinder_position, scripted_grasp
 
 
 def test_fingers_open_and_close_without_object():
@@ -37,9 +25,8 @@ def test_4dof_preset_loads():
 
 
 def test_scripted_grasp_lifts_cylinder():
-    demo = _demo()
-    arm = SoftArm(demo.PRESET)
+    arm = SoftArm(SCRIPTED_GRASP_PRESET)
     arm.reset(0)
-    result = demo.scripted_grasp(arm, demo.cylinder_position(arm), lift=0.08)
+    result = scripted_grasp(arm, cylinder_position(arm), lift=0.08)
     assert result["cylinder_lift_m"] > 0.05
     assert min(result["finger_positions_m"]) > SoftArm.GRIP_CLOSED + 0.005  # stopped on the cylinder

@@ -5,17 +5,16 @@ from __future__ import annotations
 import math
 
 import cv2
-import mujoco
 import numpy as np
 import pytest
 
-import robot  # noqa: F401  (chooses MUJOCO_GL before mujoco renders)
+import cortexsim.robot  # noqa: F401  (chooses MUJOCO_GL before mujoco renders)
 from cortexsim.errors import ConfigError
 from cortexsim.models.local_linear import LocalLinearMap
-from robot import gl
-from robot.arm import SoftArm
-from robot.scene import SCENES_DIR
-from robot.vision import (BLUE, ColourThreshold, RedThreshold, blob_orientation, colour_mask,
+from cortexsim.robot import gl
+from cortexsim.robot.arm import SoftArm
+from cortexsim.robot.scene import SCENES_DIR
+from cortexsim.robot.vision import (BLUE, ColourThreshold, RedThreshold, blob_orientation, colour_mask,
                           jpeg_round_trip, locate_object, red_mask)
 
 GL_OK, GL_REASON = gl.available()
@@ -76,15 +75,14 @@ def test_blue_detector_finds_standing_cylinder_at_its_projection():
 
 @needs_gl
 def test_bar_centroid_and_axis_match_the_pinhole_projection():
-    from robot.controllers.grasp import LOOK_POSE, place_object, sample_object_pose, see_object, wrap_axis
+    from cortexsim.robot.grasp_task import place_object, sample_object_pose, view_from_look_pose
+    from cortexsim.robot.kinematics import wrap_axis
 
     arm = SoftArm(GRASP_PRESET)
     for i in range(6):
         pose = sample_object_pose(np.random.default_rng([5, i]))
         place_object(arm, pose)
-        arm.data.qpos[arm._qpos_adr] = LOOK_POSE
-        mujoco.mj_forward(arm.model, arm.data)
-        view = see_object(arm)
+        view = view_from_look_pose(arm)
         assert view.visible
         centre = np.array([pose.x, pose.y, 0.02])
         proj = arm.cameras.project(arm.data, centre)
@@ -138,9 +136,9 @@ def test_aux_output_uses_the_cooperation_weights():
         m.learn(x, aux_features=e, aux_target=1.0, adapt=False)
     winner = int(alone.nearest(x)[0])
     others = np.delete(np.arange(alone.n_units), winner)
-    assert alone.aux_theta[winner] > 0 and np.all(alone.aux_theta[others] == 0)
-    assert np.count_nonzero(coop.aux_theta[others]) >= 2          # the neighbours learned too
-    assert coop.aux_theta[winner] == pytest.approx(alone.aux_theta[winner])
+    assert alone.aux_theta_[winner] > 0 and np.all(alone.aux_theta_[others] == 0)
+    assert np.count_nonzero(coop.aux_theta_[others]) >= 2          # the neighbours learned too
+    assert coop.aux_theta_[winner] == pytest.approx(alone.aux_theta_[winner])
 
 
 def test_aux_output_bad_use_is_a_clear_error():
@@ -155,13 +153,14 @@ def test_aux_output_bad_use_is_a_clear_error():
     with pytest.raises(ConfigError):
         m.set_state(state)
     with pytest.raises(ConfigError):
-        LocalLinearMap(4, 2, 1, aux_dim=-1)
+        LocalLinearMap(4, 2, 1, aux_dim=-1).initialize(np.eye(4, 2), np.zeros(1), np.zeros((1, 2)))
 
 
 # -------------------------------------------------------- the learned grasp
 @pytest.fixture(scope="module")
 def trained():
-    from robot.controllers.grasp import GraspController, PostureGenerator, evaluate_kinematic, sample_object_pose
+    from cortexsim.robot.controllers.grasp import GraspController, PostureGenerator
+    from cortexsim.robot.grasp_task import evaluate_kinematic, sample_object_pose
 
     arm = SoftArm(GRASP_PRESET)
     poses = [sample_object_pose(np.random.default_rng([777, i])) for i in range(10)]
@@ -188,7 +187,7 @@ def test_learned_roll_and_position_beat_half_the_untrained_error(trained):
 
 @needs_gl
 def test_learned_grasp_lifts_the_bar(trained):
-    from robot.controllers.grasp import run_grasp
+    from cortexsim.robot.grasp_task import run_grasp
 
     arm, ctrl, poses, _, _ = trained
     result = run_grasp(ctrl, arm, poses[0], seed=0)
@@ -198,13 +197,12 @@ def test_learned_grasp_lifts_the_bar(trained):
 
 @needs_gl
 def test_grasp_controller_state_round_trip(trained):
-    from robot.controllers.grasp import GraspController, LOOK_POSE, place_object, see_object
+    from cortexsim.robot.controllers.grasp import GraspController
+    from cortexsim.robot.grasp_task import place_object, view_from_look_pose
 
     arm, ctrl, poses, _, _ = trained
     place_object(arm, poses[1])
-    arm.data.qpos[arm._qpos_adr] = LOOK_POSE
-    mujoco.mj_forward(arm.model, arm.data)
-    view = see_object(arm)
+    view = view_from_look_pose(arm)
     copy = GraspController(n_units=30, n_steps=120, seed=0)
     copy.set_state(ctrl.get_state())
     for a, b in zip(ctrl.plan(view), copy.plan(view)):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cortexsim.io import load_npz
-from robot.cli import main
+from cortexsim.robot.cli import main
 from robot_tiny import write_tiny_preset
 
 

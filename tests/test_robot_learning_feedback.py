@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robot.controllers import load_settings
-from robot.controllers.plant import Observation
-from robot.controllers.trn import TRNController
+from cortexsim.robot.controllers import load_settings
+from cortexsim.robot.controllers.plant import Observation
+from cortexsim.robot.controllers.trn import TRNController
 
 
 class LinearPlant:

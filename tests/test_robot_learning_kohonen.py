@@ -1,14 +1,14 @@
-"""Kohonen sensory-motor controller (seed eqs. [4]-[10]) and the model-based baseline."""
+"""Kohonen sensory-motor controller (Schulten & Zeller eqs. [4]-[10]) and the model-based baseline."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from robot.controllers import build_controller, load_settings, make_plant, make_targets
-from robot.controllers.evaluation import evaluate_controller
-from robot.controllers.store import load_controller, save_controller
-from robot.controllers.training import trial_rngs
+from cortexsim.robot.controllers import build_controller, load_settings, make_plant, make_targets
+from cortexsim.robot.controllers.evaluation import evaluate_controller
+from cortexsim.robot.controllers.store import load_controller, save_controller
+from cortexsim.robot.controllers.training import trial_rngs
 
 WORKSPACE = {"pressure_low": [-1.5, -1.5, -1.5], "pressure_high": [1.5, 1.5, 1.5], "settle_time": 2.0}
 
@@ -55,7 +55,7 @@ def test_kohonen_reloads_identically(kohonen, tmp_path):
     clone, _ = load_controller(save_controller(tmp_path / "k.npz", ctl, settings, seed=0), plant=plant)
     u = np.random.default_rng(1).uniform(0, 1, (30, 7))
     np.testing.assert_array_equal(clone.som.predict(u), ctl.som.predict(u))
-    np.testing.assert_array_equal(clone.som.weights, ctl.som.weights)
+    np.testing.assert_array_equal(clone.som.weights_, ctl.som.weights_)
 
 
 def test_model_based_baseline_reaches_targets():

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robot.controllers import build_controller, load_settings, make_plant, make_targets
-from robot.controllers.evaluation import evaluate_controller
-from robot.controllers.store import load_controller, save_controller
-from robot.controllers.training import trial_rngs
+from cortexsim.robot.controllers import build_controller, load_settings, make_plant, make_targets
+from cortexsim.robot.controllers.evaluation import evaluate_controller
+from cortexsim.robot.controllers.store import load_controller, save_controller
+from cortexsim.robot.controllers.training import trial_rngs
 
 
 def small_trn(**controller) -> dict:
@@ -71,8 +71,8 @@ def test_saved_controller_reloads_to_identical_predictions(trained, tmp_path):
     assert meta["kind"] == "trn" and meta["steps"] == 40 and "versions" in meta
     rng = np.random.default_rng(0)
     for u in rng.uniform(60, 200, (20, 4)):
-        np.testing.assert_array_equal(clone.map.predict(u), ctl.map.predict(u))
-        np.testing.assert_array_equal(clone.map.predict(u, 5), ctl.map.predict(u, 5))
+        np.testing.assert_array_equal(clone.map.predict(u[None, :]), ctl.map.predict(u[None, :]))
+        np.testing.assert_array_equal(clone.map.predict(u[None, :], 5), ctl.map.predict(u[None, :], 5))
         np.testing.assert_array_equal(clone.map.local_jacobian(u), ctl.map.local_jacobian(u))
 
 
@@ -87,8 +87,8 @@ def test_continued_learning_updates_the_jacobians_only_when_asked(trained, tmp_p
         target = gen.sample(1, seed=31).pixels[0]
     finally:
         gen.close()
-    jac0, theta0 = clone.map.jacobian.copy(), clone.map.theta.copy()
+    jac0, theta0 = clone.map.jacobian_.copy(), clone.map.theta_.copy()
     reach = clone.reach(plant, target, n_corrections=2, learn=True)
     assert reach.n_corrections >= 1
-    assert not np.array_equal(clone.map.theta, theta0)
-    assert np.array_equal(clone.map.jacobian, jac0) != jacobians
+    assert not np.array_equal(clone.map.theta_, theta0)
+    assert np.array_equal(clone.map.jacobian_, jac0) != jacobians

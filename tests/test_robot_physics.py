@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from cortexsim.errors import ConfigError
-from robot import CommandError, SoftArm
-from robot.characteristics import pressure_sweep
-from robot.muscles import McKibbenMuscle, mckibben_force, mckibben_force_linear, pair_stiffness
-from robot.scene import (DEFAULT_PRESET, DOF_NAMES, THREE_DOF_PRESET, joint_muscles, load_preset,
+from cortexsim.robot import CommandError, SoftArm
+from cortexsim.robot.characteristics import pressure_sweep
+from cortexsim.robot.muscles import McKibbenMuscle, mckibben_force, mckibben_force_linear, pair_stiffness
+from cortexsim.robot.scene import (DEFAULT_PRESET, DOF_NAMES, THREE_DOF_PRESET, joint_muscles, load_preset,
                          muscles_xml)
 
 
@@ -31,16 +31,11 @@ def _variant(preset, **changes):
 
 def _random_state(arm: SoftArm, rng: np.random.Generator) -> np.ndarray:
     """Random joint angles within limits and random steady muscle pressures; returns (5, 2) bar."""
-    m, d = arm.model, arm.data
-    for k, jid in enumerate(arm._joint_ids):
-        lo, hi = m.jnt_range[jid]
-        d.qpos[arm._qpos_adr[k]] = rng.uniform(lo, hi)
+    arm.set_joint_angles([rng.uniform(lo, hi) for lo, hi in arm.joint_ranges()], forward=False)
     low, high = arm.pressure_range
     pressures = rng.uniform(low, high, (len(DOF_NAMES), 2))
     pressures[0, 0] = 0.0  # include an unpressurised muscle
-    d.act[arm._fast_act] = pressures.reshape(-1)
-    d.act[arm._creep_act] = pressures.reshape(-1)
-    arm.forward()
+    arm.set_muscle_pressures(pressures)  # and recompute the forces
     return pressures
 
 
@@ -101,7 +96,7 @@ def _stiffness(preset, dof: str, mean: float, torque: float = 0.4) -> float:
         arm.set_external_torque(dof, sign * torque)
         arm.settle(max_time=20.0, tolerance=1e-5)
         arm.step(12.0)  # let the creep finish
-        angles.append(arm.all_joint_angles()[k])
+        angles.append(arm.encoder_angles()[k])
     return 2 * torque / (angles[0] - angles[1])
 
 
@@ -137,7 +132,7 @@ def test_loop_closes_without_hysteresis(preset):
 
 
 def test_relaxation_is_slow_with_creep(preset):
-    from robot.characteristics import step_response
+    from cortexsim.robot.characteristics import step_response
     arm = SoftArm(_variant(preset, hysteresis__enabled=False, drift__enabled=False))
     t, q = step_response(arm, "elbow", 1.0, duration=15.0)
     q0, q_end = q[t < 0][-1], q[-1]
@@ -178,7 +173,7 @@ def test_command_validation(preset):
 def test_three_dof_preset_is_fixed_compliance():
     arm = SoftArm(THREE_DOF_PRESET)
     assert arm.driven_joints == ("shoulder_yaw", "elbow", "wrist")
-    assert arm.joint_angles().shape == (3,)
+    assert arm.driven_encoder_angles().shape == (3,)
     before = arm.muscle_pressures().copy()
     arm.command(None, [0.5, -0.5, 0.2])
     arm.settle(3.0)
@@ -200,7 +195,7 @@ def test_preset_errors_name_the_field(preset, tmp_path):
     with pytest.raises(ConfigError, match=r"pressure_dynamics\.creep_fraction"):
         load_preset(bad)
     bad.write_text(text.replace("pressure_range = [0.0, 6.0]", "pressure_range = [4.0, 6.0]"))
-    with pytest.raises(ConfigError, match=r"joints\.shoulder_yaw\.pressure_difference"):
+    with pytest.raises(ConfigError, match=r"joints\.shoulder_yaw\.mean_pressure"):
         load_preset(bad)
     p = copy.deepcopy(preset)
     p["joints"]["elbow"]["sprocket_radius"] = 0.2

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from cortexsim.io import load_npz
-from robot.arm import SoftArm
-from robot.controllers import load_settings
-from robot.controllers.plant import ArmPlant
-from robot.controllers.training import train
+from cortexsim.robot.arm import SoftArm
+from cortexsim.robot.controllers import load_settings
+from cortexsim.robot.controllers.plant import ArmPlant
+from cortexsim.robot.controllers.training import train
 from robot_tiny import write_tiny_preset
 
 STEPS = 4
@@ -74,7 +74,7 @@ def test_ctrl_c_in_the_middle_of_a_trial_resumes_exactly(settings, uninterrupted
 
 def test_a_fresh_arm_would_not_give_the_same_result(settings, uninterrupted, tmp_path):
     """Guard that the test above can fail: resuming without the stored world differs."""
-    import robot.controllers.training as training
+    import cortexsim.robot.controllers.training as training
 
     train(settings, STEPS // 2, 3, tmp_path, checkpoint_every=100)
     original = training.load_world
@@ -120,8 +120,8 @@ def test_a_state_of_another_arm_is_refused(settings):
 
 
 def test_env_state_round_trip():
-    from robot.env import SoftArmEnv
-    from robot.scene import SCENES_DIR
+    from cortexsim.robot.env import SoftArmEnv
+    from cortexsim.robot.scene import SCENES_DIR
 
     envs = [SoftArmEnv(SCENES_DIR / "softarm_3dof.toml", settle_time=1.0, render=False) for _ in range(2)]
     envs[0].reset(seed=2)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cortexsim.errors import ConfigError
-from robot.controllers import load_settings, make_targets
+from cortexsim.robot.controllers import load_settings, make_targets
 
 
 @pytest.fixture(scope="module")

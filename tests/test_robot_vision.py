@@ -8,11 +8,11 @@ import mujoco
 import numpy as np
 import pytest
 
-import robot  # noqa: F401  (chooses MUJOCO_GL before mujoco renders)
+import cortexsim.robot  # noqa: F401  (chooses MUJOCO_GL before mujoco renders)
 from cortexsim.errors import RenderingError
-from robot import SoftArm, gl
-from robot.cameras import project_points, project_sphere_centroid, sphere_visible_fraction
-from robot.vision import blob_centroid, jpeg_round_trip, locate_gripper, red_mask
+from cortexsim.robot import SoftArm, gl
+from cortexsim.robot.cameras import project_points, project_sphere_centroid, sphere_visible_fraction
+from cortexsim.robot.vision import blob_centroid, jpeg_round_trip, locate_gripper, red_mask
 
 GL_OK, GL_REASON = gl.available()
 needs_gl = pytest.mark.skipif(not GL_OK, reason=f"rendering tests skipped: {GL_REASON}")
@@ -63,9 +63,7 @@ def arm():
 
 
 def _set_pose(arm: SoftArm, rng: np.random.Generator) -> None:
-    for k, name in enumerate(robot.scene.DOF_NAMES):
-        arm.data.qpos[arm._qpos_adr[k]] = rng.uniform(*POSE_RANGES[name])
-    mujoco.mj_forward(arm.model, arm.data)
+    arm.set_joint_angles([rng.uniform(*POSE_RANGES[name]) for name in cortexsim.robot.scene.DOF_NAMES])
 
 
 @needs_gl
@@ -93,9 +91,9 @@ def test_centroid_agrees_with_pinhole_projection(arm):
             expected = project_sphere_centroid(m, d, cam_id, arm.gripper_position(), arm.marker_radius,
                                                cams.width, cams.height)
             inside = (margin < expected[0] < cams.width - margin) and (margin < expected[1] < cams.height - margin)
-            if not inside or sphere_visible_fraction(m, d, cam_id, arm._marker_geom) < 1.0:
+            if not inside or sphere_visible_fraction(m, d, cam_id, arm.marker_geom_id) < 1.0:
                 continue
-            det = locate_gripper(jpeg_round_trip(frame, 90), arm._threshold)
+            det = locate_gripper(jpeg_round_trip(frame, 90), arm.gripper_threshold)
             assert det.visible
             errors.append(np.hypot(det.u - expected[0], det.v - expected[1]))
             centre = project_points(m, d, cam_id, arm.gripper_position(), cams.width, cams.height)
@@ -112,23 +110,20 @@ def test_hidden_gripper_is_not_visible(arm):
     rng = np.random.default_rng(5)
     hidden = 0
     for _ in range(2000):  # full joint ranges: the arm can fold in front of its gripper
-        for k, jid in enumerate(arm._joint_ids):
-            d.qpos[arm._qpos_adr[k]] = rng.uniform(*m.jnt_range[jid])
-        mujoco.mj_forward(m, d)
+        arm.set_joint_angles([rng.uniform(*r) for r in arm.joint_ranges()])
         for cam_id in cams.ids:
             uv = project_points(m, d, cam_id, arm.gripper_position(), cams.width, cams.height)
             inside = 20 <= uv[0] < cams.width - 20 and 20 <= uv[1] < cams.height - 20
-            if inside and sphere_visible_fraction(m, d, cam_id, arm._marker_geom) == 0.0:
+            if inside and sphere_visible_fraction(m, d, cam_id, arm.marker_geom_id) == 0.0:
                 frame = cams.render(d)[cams.ids.index(cam_id)]
-                det = locate_gripper(jpeg_round_trip(frame, 90), arm._threshold)
+                det = locate_gripper(jpeg_round_trip(frame, 90), arm.gripper_threshold)
                 assert not det.visible and np.isnan(det.u) and np.isnan(det.v)
                 hidden += 1
         if hidden >= 3:
             break
     assert hidden >= 3, "found no pose that hides the gripper"
     # Out of view: the arm stretched straight up lifts the gripper above both frames.
-    d.qpos[arm._qpos_adr] = (0.0, -0.4, 0.0, 0.0, 0.0)
-    mujoco.mj_forward(m, d)
+    arm.set_joint_angles((0.0, -0.4, 0.0, 0.0, 0.0))
     for cam_id in cams.ids:
         uv = project_points(m, d, cam_id, arm.gripper_position(), cams.width, cams.height)
         assert uv[1] < 0  # above the top edge
@@ -137,7 +132,7 @@ def test_hidden_gripper_is_not_visible(arm):
 
 @needs_gl
 def test_cli_demo_writes_strip_and_sidecar(tmp_path):
-    from robot.cli import main
+    from cortexsim.robot.cli import main
     out = tmp_path / "demo.png"
     assert main(["demo", "--out", str(out), "--moves", "2", "--move-time", "0.5", "--seed", "3"]) == 0
     import cv2
@@ -150,8 +145,8 @@ def test_cli_demo_writes_strip_and_sidecar(tmp_path):
 
 
 def test_env_reset_step_without_rendering():
-    from robot.env import SoftArmEnv
-    env = SoftArmEnv(robot.scene.THREE_DOF_PRESET, render=False, settle_time=2.0)
+    from cortexsim.robot.env import SoftArmEnv
+    env = SoftArmEnv(cortexsim.robot.scene.THREE_DOF_PRESET, render=False, settle_time=2.0)
     obs, info = env.reset(seed=1)
     assert obs["gripper_px"].shape == (4,) and obs["joint_angles"].shape == (3,)
     assert env.action_low.shape == (3,)  # fixed compliance: differences only

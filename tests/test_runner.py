@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from cortexsim.errors import ConfigError
+from pictures import assert_is_picture
 from cortexsim.io import load_npz
 from cortexsim.presets import validate_preset
 from cortexsim.runner import RunInterrupted, resume_run, start_run
@@ -121,7 +122,7 @@ def test_structureless_map_still_completes_with_a_figure(tmp_path):
     cfg = {**SMALL, "features": {"q": 0.0, "z": 0.0}, "train": {**SMALL["train"], "n_steps": 2_000}}
     run = start_run(cfg, tmp_path / "flat", progress=False)
     assert json.loads((run / "run.json").read_text())["status"] == "complete"
-    assert (run / "map.png").stat().st_size > 1000
+    assert_is_picture(run / "map.png")
 
 
 def test_image_features_preset_builds_an_image_source():

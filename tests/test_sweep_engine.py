@@ -61,10 +61,10 @@ def test_sweep_reports_a_failed_task_and_resume_reruns_only_it(tmp_path, monkeyp
 
 def test_sweep_folder_refuses_a_different_grid(tmp_path):
     from cortexsim.errors import ConfigError
-    from cortexsim.sweeps.engine import _write_manifest
+    from cortexsim.sweeps.engine import write_manifest
 
     base = {"base_config": {"a": 1}, "axes": [], "seeds": [0], "task": "t:f", "table": "csv"}
-    _write_manifest(tmp_path, base)
-    _write_manifest(tmp_path, base)  # the same sweep: fine
+    write_manifest(tmp_path, base)
+    write_manifest(tmp_path, base)  # the same sweep: fine
     with pytest.raises(ConfigError, match="different sweep"):
-        _write_manifest(tmp_path, {**base, "seeds": [0, 1]})
+        write_manifest(tmp_path, {**base, "seeds": [0, 1]})

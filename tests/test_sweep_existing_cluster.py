@@ -7,6 +7,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import sys
 import time
 
 import pytest
@@ -24,32 +25,42 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _wait_for_port(port: int, timeout: float) -> None:
+def _wait_for_port(port: int, timeout: float, proc: subprocess.Popen, log) -> None:
+    """Wait until ``port`` listens; if ``ray start`` exits first, fail with Ray's own words."""
     end = time.monotonic() + timeout
     while time.monotonic() < end:
+        if proc.poll() is not None:
+            log.seek(0)
+            pytest.fail(f"`ray start` exited with {proc.returncode} before port {port} listened:\n"
+                        + log.read().decode(errors="replace")[-3000:])
         with socket.socket() as s:
             if s.connect_ex(("127.0.0.1", port)) == 0:
                 return
         time.sleep(0.5)
-    raise TimeoutError(f"nothing listens on port {port} after {timeout} s")
+    log.seek(0)
+    raise TimeoutError(f"nothing listens on port {port} after {timeout} s; ray start said:\n"
+                       + log.read().decode(errors="replace")[-3000:])
 
 
 @pytest.fixture(scope="module")
-def ray_head():
+def ray_head(tmp_path_factory):
     """A Ray head node with one CPU and one declared GPU in its own process group (``ray start --block``), so the
     teardown stops this cluster only, never another one on the machine."""
-    if shutil.which("ray") is None:
-        pytest.skip("the ray CLI is not on PATH")
+    # the ray CLI of this interpreter's environment, even when that is not on PATH
+    ray = shutil.which("ray", path=os.path.dirname(sys.executable)) or shutil.which("ray")
+    if ray is None:
+        pytest.skip("the ray CLI is not installed")
     gcs, client = _free_port(), _free_port()
-    proc = subprocess.Popen(["ray", "start", "--head", "--block", f"--port={gcs}",
+    log = open(tmp_path_factory.mktemp("ray") / "ray_start.log", "w+b")
+    proc = subprocess.Popen([ray, "start", "--head", "--block", f"--port={gcs}",
                              f"--ray-client-server-port={client}", "--num-cpus=1",
                              "--num-gpus=1",  # declared, not real: Ray schedules by the count
                              "--include-dashboard=false", "--object-store-memory=200000000",
                              "--disable-usage-stats"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+                            stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
-        _wait_for_port(gcs, 90)
-        _wait_for_port(client, 90)
+        _wait_for_port(gcs, 90, proc, log)
+        _wait_for_port(client, 90, proc, log)
         yield {"gcs": f"127.0.0.1:{gcs}", "client": f"ray://127.0.0.1:{client}"}
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
@@ -58,6 +69,7 @@ def ray_head():
         except subprocess.TimeoutExpired:  # a graceful stop can take half a minute
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(timeout=30)
+        log.close()
 
 
 # The ray:// (Ray Client) address is not in the automated run: on this 2-core machine the

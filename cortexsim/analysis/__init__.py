@@ -12,6 +12,7 @@ from cortexsim.analysis.contours import (
     crossing_angle_histogram, crossing_angles, distance_to_od_border, iso_orientation_contours, od_borders,
     pinwheel_od_position,
 )
+from cortexsim.analysis.overlays import MapOverlays, map_overlays
 from cortexsim.analysis.fields import as_field, maps_from_weights, orientation, retinotopy_from_weights
 from cortexsim.analysis.pinwheels import (
     find_pinwheels, match_points, pinwheel_density, pinwheels_by_contours, pinwheels_by_winding,
@@ -32,5 +33,6 @@ __all__ = [
     "distance_to_od_border", "pinwheel_od_position",
     "zone_masks", "zone_statistics", "orientation_critical_points",
     "selectivity_map", "retinotopy_regularity",
+    "map_overlays", "MapOverlays",
     "analyse_map", "scalar_stats", "compare_with_biology", "REFERENCES",
 ]

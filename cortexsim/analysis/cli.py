@@ -71,6 +71,8 @@ def load_run(run_dir: str | Path) -> RunData:
         info = json.loads(run_json.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ConfigError(str(run_json), f"is not valid JSON ({exc})") from None
+    if not isinstance(info, dict):
+        raise ConfigError(str(run_json), "is not a run's record (not a JSON object)")
     weights_file = path / "weights.npz"
     if not weights_file.is_file():
         status, step, total = info.get("status", "unknown"), info.get("step", "?"), info.get("n_steps", "?")
@@ -82,6 +84,10 @@ def load_run(run_dir: str | Path) -> RunData:
         raise ConfigError(str(weights_file), f"cannot be read ({exc})") from None
     if "weights" not in arrays:
         raise ConfigError(str(weights_file), "has no array 'weights'")
+    w = arrays["weights"]
+    if w.dtype.kind not in "fiu" or w.ndim != 3 or w.shape[2] != 5 or min(w.shape[:2]) < 2 \
+            or not np.isfinite(w).all():
+        raise ConfigError(str(weights_file), f"'weights' must be a finite (H, W, 5) cortical map, got shape {w.shape}")
     config = meta.get("config") or _config_from_toml(path)
     return RunData(path=path, weights=arrays["weights"], config=config, info=info)
 
@@ -169,6 +175,7 @@ def _png_bytes(fig, description: str) -> bytes:
 def analyse_run(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
     """Write figures and the statistics table of one run; return the output folder."""
     from cortexsim.io import atomic_write_bytes, atomic_write_json, atomic_write_text
+    from cortexsim.analysis.overlays import map_overlays
     from cortexsim.viz import plot_fig4, plot_statistics
 
     run = load_run(run_dir)
@@ -181,7 +188,8 @@ def analyse_run(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
              f"seed {prov['seed']}, step {prov['step']}")
     desc = (f"cortexsim {prov['analysis_versions'].get('cortexsim')} analyse {prov['run_dir']} "
             f"seed={prov['seed']} arch={prov['arch']} model={prov['model']}")
-    atomic_write_bytes(out / "fig4.png", _png_bytes(plot_fig4(field, None, od, periodic=run.periodic, title=title), desc))
+    overlays = map_overlays(field, periodic=run.periodic)
+    atomic_write_bytes(out / "fig4.png", _png_bytes(plot_fig4(field, overlays, od=od, title=title), desc))
     atomic_write_bytes(out / "statistics.png", _png_bytes(plot_statistics(stats, title=title), desc))
     atomic_write_json(out / "stats.json", {"provenance": prov, "stats": stats, "biology": rows})
     atomic_write_text(out / "stats.csv", stats_csv(prov, stats))
@@ -189,6 +197,10 @@ def analyse_run(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
 
 
 def cmd_analyse(args: argparse.Namespace) -> int:
+    from cortexsim.validation import check_output_folder
+
+    if args.out is not None:
+        check_output_folder(args.out)
     out = analyse_run(args.run_dir, args.out)
     print(f"wrote {out / 'fig4.png'}, {out / 'statistics.png'}, {out / 'stats.json'}, {out / 'stats.csv'}")
     return 0
@@ -312,7 +324,7 @@ def register(subparsers) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``analyse`` / ``compare`` without the lead's CLI (same error handling)."""
+    """Run ``analyse`` / ``compare`` without the main `cortexsim` CLI (same error handling)."""
     parser = argparse.ArgumentParser(prog="cortexsim", description="map analysis of run folders")
     register(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(argv)

@@ -37,7 +37,7 @@ import numpy as np
 from scipy import ndimage
 from scipy.signal import find_peaks
 
-from .order_parameters import _label, jacobian_determinant
+from .order_parameters import label_regions, jacobian_determinant
 
 
 @dataclass(frozen=True)
@@ -108,7 +108,7 @@ def find_submaps(weights: np.ndarray, extent: tuple[float, float], component: in
     labels = -np.ones(phi.shape, int)
     level_of, sizes, covs, covers, radii = [], [], [], [], []
     for n in range(len(levels)):
-        lab, m = _label(nearest == n, torus)
+        lab, m = label_regions(nearest == n, torus)
         for c in range(1, m + 1):
             mask = lab == c
             if mask.sum() < min_units:

@@ -162,7 +162,7 @@ def jacobian_determinant(weights: np.ndarray, periods: Sequence[float | None] = 
     return x_c * y_r - x_r * y_c
 
 
-def _label(mask: np.ndarray, torus: bool) -> tuple[np.ndarray, int]:
+def label_regions(mask: np.ndarray, torus: bool) -> tuple[np.ndarray, int]:
     """Connected components (4-connectivity), joined across the edges of a torus."""
     lab, n = ndimage.label(mask)
     if not torus or n == 0:
@@ -206,7 +206,7 @@ def folds(weights: np.ndarray, periods: Sequence[float | None] = (None, None), t
     det = jacobian_determinant(weights, periods, torus)
     major = 1.0 if np.sum(det > 0) >= np.sum(det < 0) else -1.0
     reversed_ = det * major < 0
-    lab, n = _label(reversed_, torus)
+    lab, n = label_regions(reversed_, torus)
     if n == 0:
         return Folds(0, 0.0, det)
     sizes = np.bincount(lab.ravel())[1:]

@@ -32,7 +32,7 @@ __all__ = [
 ]
 
 
-def _wrap_padded(f: np.ndarray, periodic: bool) -> np.ndarray:
+def wrap_padded(f: np.ndarray, periodic: bool) -> np.ndarray:
     """Field with the first row/column repeated at the end when periodic.
 
     This makes exactly one cell per pixel on the torus, so a pinwheel
@@ -50,7 +50,7 @@ def plaquette_winding(field: np.ndarray, periodic: bool = True) -> np.ndarray:
     periodic, (H-1, W-1) otherwise.  For an orientation field a winding of
     +-1 is a pinwheel of charge +-1/2.
     """
-    fp = _wrap_padded(np.asarray(field), periodic)
+    fp = wrap_padded(np.asarray(field), periodic)
     c00, c01, c11, c10 = fp[:-1, :-1], fp[:-1, 1:], fp[1:, 1:], fp[1:, :-1]
     # angle(b * conj(a)) is the step of the phase, already wrapped to (-pi, pi].
     total = (np.angle(c01 * np.conj(c00)) + np.angle(c11 * np.conj(c01))
@@ -58,7 +58,7 @@ def plaquette_winding(field: np.ndarray, periodic: bool = True) -> np.ndarray:
     return np.rint(total / (2 * np.pi)).astype(int)
 
 
-def _bilinear_zero(c00: complex, c01: complex, c10: complex, c11: complex) -> tuple[float, float]:
+def bilinear_zero(c00: complex, c01: complex, c10: complex, c11: complex) -> tuple[float, float]:
     """Zero (a, b) = (row, col offsets) of the bilinear interpolant in a cell.
 
     ``f(a, b) = A + B b + a (C + D b)`` with A=c00, B=c01-c00, C=c10-c00,
@@ -96,10 +96,10 @@ def pinwheels_by_winding(field: np.ndarray, periodic: bool = True) -> np.ndarray
     f = as_field(field, periodic=periodic)
     H, W = f.shape
     w = plaquette_winding(f, periodic)
-    fp = _wrap_padded(f, periodic)
+    fp = wrap_padded(f, periodic)
     rows = []
     for i, j in zip(*np.nonzero(w)):
-        a, b = _bilinear_zero(fp[i, j], fp[i, j + 1], fp[i + 1, j], fp[i + 1, j + 1])
+        a, b = bilinear_zero(fp[i, j], fp[i, j + 1], fp[i + 1, j], fp[i + 1, j + 1])
         y, x = i + a, j + b
         if periodic:
             y, x = y % H, x % W
@@ -129,7 +129,7 @@ def pinwheels_by_contours(field: np.ndarray, periodic: bool = True) -> np.ndarra
     """
     f = as_field(field, periodic=periodic)
     H, W = f.shape
-    fp = _wrap_padded(f, periodic)
+    fp = wrap_padded(f, periodic)
     seg_re, cell_re = _segments(find_contours(fp.real, 0.0))
     seg_im, cell_im = _segments(find_contours(fp.imag, 0.0))
     key_re = cell_re[:, 0] * (W + 2) + cell_re[:, 1]

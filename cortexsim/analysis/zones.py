@@ -33,7 +33,7 @@ from scipy import ndimage
 
 from cortexsim.analysis.fields import as_field
 from cortexsim.analysis.gradients import orientation_gradient
-from cortexsim.analysis.pinwheels import _bilinear_zero, _wrap_padded, find_pinwheels, plaquette_winding
+from cortexsim.analysis.pinwheels import bilinear_zero, wrap_padded, find_pinwheels, plaquette_winding
 
 COHERENCE_MIN = 0.8
 COHERENCE_WINDOW = 1.0 / 8.0  # Gaussian sigma in units of Lambda
@@ -90,13 +90,13 @@ def orientation_critical_points(field: np.ndarray, spacing: float, periodic: boo
     bad = ~np.isfinite(g) | (_distance_to_points(f.shape, pw, periodic) <= PINWHEEL_EXCLUSION * spacing)
     g = np.where(bad, 0, g)
     w = plaquette_winding(g, periodic)
-    bp = _wrap_padded(bad, periodic)
+    bp = wrap_padded(bad, periodic)
     cell_bad = bp[:-1, :-1] | bp[:-1, 1:] | bp[1:, :-1] | bp[1:, 1:]
     w[cell_bad] = 0
-    gp = _wrap_padded(g, periodic)
+    gp = wrap_padded(g, periodic)
     rows = []
     for i, j in zip(*np.nonzero(w)):
-        a, b = _bilinear_zero(gp[i, j], gp[i, j + 1], gp[i + 1, j], gp[i + 1, j + 1])
+        a, b = bilinear_zero(gp[i, j], gp[i, j + 1], gp[i + 1, j], gp[i + 1, j + 1])
         y, x = i + a, j + b
         if periodic:
             y, x = y % H, x % W

@@ -78,7 +78,7 @@ class LocalFeatures:
 
     @property
     def sigma(self) -> float:
-        """sqrt(<a^2>): rms spread of the anisotropy vector a e^{2 i phi} (the seed's sigma)."""
+        """sqrt(<a^2>): rms spread of the anisotropy vector a e^{2 i phi} (Schulten & Zeller's sigma)."""
         return float(np.sqrt(np.mean(self.anisotropy ** 2)))
 
 

@@ -2,7 +2,7 @@
 
 Edge weights are Euclidean lengths ||w_i - w_j||.  A start or goal given as a
 point (not a unit index) is joined to its nearest unit, and that leg counts in
-the length: the "computer mouse" of the seed's Fig. 2 walks from where it is
+the length: the "computer mouse" of Schulten & Zeller's Fig. 2 walks from where it is
 to the unit it excites, along the graph, and from the last unit to the target.
 """
 

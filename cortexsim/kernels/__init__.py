@@ -20,6 +20,12 @@ Execution modes (see docs/architecture.md, "Kernel design"):
 
 In both modes stimulus t+1 sees the weights after stimulus t (exact online
 semantics).
+
+Modules: ``blocks`` (the squared distance, the move toward a stimulus and the
+arg-mins every kernel is built from), ``geometry`` (periodic differences),
+``bmu`` (batched winner search), ``som`` (Kohonen), ``elastic_net``,
+``neural_gas`` (online neural gas and the competitive Hebbian rule),
+``select`` (its K-nearest selection), ``batch_neural_gas``, ``modes``.
 """
 
 from .bmu import find_bmus

@@ -1,4 +1,4 @@
-"""Best-matching-unit search, batched over samples (eq. [1]'s Voronoi cell).
+"""Best-matching-unit search, batched over samples (Schulten & Zeller eq. [1]).
 
 For each sample v the winner is s = argmin_i ||v - w_i|| (ties: the lowest
 index, as numpy.argmin), with the periodic distance on periodic dimensions.
@@ -15,12 +15,13 @@ import numpy as np
 import taichi as ti
 
 from ..backend import ensure_init
-from .geometry import make_wrap_diff, normalise_periods
+from .blocks import make_blocks
+from .geometry import normalise_periods
 
 
 @lru_cache(maxsize=None)
 def _bmu_kernel(dim: int, periods: tuple[float, ...]):
-    wrap_diff = make_wrap_diff(periods)
+    ops = make_blocks(periods)
 
     @ti.kernel
     def bmu2(w: ti.types.ndarray(dtype=ti.f32, ndim=2),
@@ -30,15 +31,13 @@ def _bmu_kernel(dim: int, periods: tuple[float, ...]):
              dist2: ti.types.ndarray(dtype=ti.f32, ndim=1)):
         n = w.shape[0]
         for m in range(x.shape[0]):  # parallel over samples
+            v = ops.stimulus(x, m, dim)
             b1 = ti.math.inf
             b2 = ti.math.inf
             i1 = 0
             i2 = 0
             for i in range(n):
-                d = 0.0
-                for k in ti.static(range(dim)):
-                    e = wrap_diff(x[m, k], w[i, k], k)
-                    d += e * e
+                d = ops.sq_dist(v, w, i)
                 if d < b1:
                     b2 = b1
                     i2 = i1

@@ -1,7 +1,10 @@
-"""Compile-time geometry helpers: periodic differences and lattice distances.
+"""Compile-time geometry of the input space: periodic differences and wrapping.
 
-They return Taichi functions specialised on Python constants, so that a
-non-periodic dimension costs nothing.
+A periodic input dimension (an angle, or the retina's x, y on a torus) takes
+differences the shortest way round and keeps values in [0, period).  The
+helpers return Taichi functions specialised on Python constants, so that a
+non-periodic dimension costs nothing.  :mod:`.blocks` builds the distances and
+updates on them; the sheet's lattice distances are in :mod:`.som`.
 """
 
 # No `from __future__ import annotations`: Taichi reads the annotations at run time.

@@ -1,9 +1,11 @@
-"""Models with a scikit-learn-like face (fit, partial_fit, transform/predict)."""
+"""The models as scikit-learn estimators (fit, partial_fit, predict, transform, score)."""
 
 from .elastic_net import ElasticNet
 from .gng import GrowingNeuralGas
+from .local_linear import LocalLinearMap
 from .neural_gas import NeuralGas
 from .som import SOM
 from .trn import TopologyRepresentingNetwork
 
-__all__ = ["SOM", "ElasticNet", "NeuralGas", "TopologyRepresentingNetwork", "GrowingNeuralGas"]
+__all__ = ["SOM", "ElasticNet", "NeuralGas", "TopologyRepresentingNetwork", "GrowingNeuralGas",
+           "LocalLinearMap"]

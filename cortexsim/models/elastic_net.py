@@ -8,7 +8,8 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..kernels.elastic_net import make_elastic_net_kernel
-from ..schedules import ExponentialSchedule
+from ..validation import check_number, check_schedule
+from .compat import renamed
 from .sheet import SheetModel
 
 
@@ -32,6 +33,11 @@ class ElasticNet(SheetModel):
         explicit tension step stable.  While K is large the tension wins and the
         net contracts; it unfolds as K is annealed below the data's scale.
     Other parameters as :class:`cortexsim.SOM`.
+
+    Attributes
+    ----------
+    weights_, labels_, t_, seed_, n_features_in_ : as :class:`cortexsim.SOM`.
+    k_schedule_, alpha_schedule_ : K(t) and alpha(t).
     """
 
     _kind = "elastic_net"
@@ -40,24 +46,28 @@ class ElasticNet(SheetModel):
                  topology: str = "torus", periods: Sequence[float | None] | None = None,
                  k_width: float | Sequence[float] = (2.0, 0.5),
                  alpha: float | Sequence[float] = (0.5, 0.05), beta: float = 0.2,
-                 n_steps: int = 100_000, init: str = "random", random_state: int | None = None,
+                 n_steps: int = 100_000, init: str | np.ndarray = "random", random_state: int | None = None,
                  arch: str | None = None, kernel_mode: str = "auto", chunk_size: int = 65_536):
-        super().__init__(shape, dim, topology, periods, n_steps, init, random_state, arch,
-                         kernel_mode, chunk_size)
+        super().__init__(shape=shape, dim=dim, topology=topology, periods=periods, n_steps=n_steps,
+                         init=init, random_state=random_state, arch=arch, kernel_mode=kernel_mode,
+                         chunk_size=chunk_size)
         self.k_width = k_width
         self.alpha = alpha
         self.beta = beta
-        self.k_schedule = ExponentialSchedule.from_value(k_width, n_steps, "k_width")
-        self.alpha_schedule = ExponentialSchedule.from_value(alpha, n_steps, "alpha")
-        if max(self.alpha_schedule.initial, self.alpha_schedule.final) > 1:
-            raise ConfigError("alpha", f"learning rates must be in (0, 1], got {alpha!r}")
-        if not (isinstance(beta, (int, float)) and np.isfinite(beta) and beta >= 0):
-            raise ConfigError("beta", f"must be a number >= 0, got {beta!r}")
-        worst = max(self.alpha_schedule.initial * beta * self.k_schedule.initial,
-                    self.alpha_schedule.final * beta * self.k_schedule.final)
+
+    def _validate_params(self) -> None:
+        super()._validate_params()
+        beta = check_number(self.beta, "beta", 0.0)
+        self.k_schedule_ = check_schedule(self.k_width, "k_width", self.n_steps)
+        self.alpha_schedule_ = check_schedule(self.alpha, "alpha", self.n_steps, high=1.0)
+        worst = max(self.alpha_schedule_.initial * beta * self.k_schedule_.initial,
+                    self.alpha_schedule_.final * beta * self.k_schedule_.final)
         if worst > 0.25:
             # the explicit Laplacian step diverges (checkerboard blow-up) past 1/4
             raise ConfigError("beta", f"alpha*beta*K must stay <= 0.25 for a stable tension step, got {worst:.3g}")
+
+    k_schedule = renamed("k_schedule_", "k_schedule")
+    alpha_schedule = renamed("alpha_schedule_", "alpha_schedule")
 
     def _build_kernel(self) -> None:
         self._kernel = make_elastic_net_kernel(self.shape[0], self.shape[1], self.n_features_in_,
@@ -70,7 +80,7 @@ class ElasticNet(SheetModel):
         xs = ti.ndarray(ti.f32, shape=x.shape)
         xs.from_numpy(np.ascontiguousarray(x, np.float32))
         k_nd = ti.ndarray(ti.f32, shape=(n,))
-        k_nd.from_numpy(self.k_schedule.values(t0, t0 + n))
+        k_nd.from_numpy(self.k_schedule_.values(t0, t0 + n))
         a_nd = ti.ndarray(ti.f32, shape=(n,))
-        a_nd.from_numpy(self.alpha_schedule.values(t0, t0 + n))
+        a_nd.from_numpy(self.alpha_schedule_.values(t0, t0 + n))
         self._kernel.train(self._w, xs, k_nd, a_nd, float(self.beta), 0, n)

@@ -22,11 +22,14 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 import numpy as np
+from sklearn.base import ClusterMixin
 
 from ..errors import ConfigError
-from ..features.base import ArraySource, StimulusSource, as_source, check_finite
+from ..features.base import ArraySource, StimulusSource
 from ..graph.edges import to_networkx, to_sparse
-from .online import OnlineModel, ProgressCallback
+from ..memory import check_map_memory
+from ..validation import check_int, check_number, check_optional_int, check_periods, check_seed
+from .online import OnlineModel
 
 
 class _HostWeights:
@@ -42,19 +45,7 @@ class _HostWeights:
         return self.array.copy()
 
 
-def _positive(v: Any, name: str, kind=float, upper: float | None = None):
-    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) and v > 0
-    if kind is int:
-        ok = ok and isinstance(v, (int, np.integer))
-    if ok and upper is not None:
-        ok = v <= upper
-    if not ok:
-        rng = f"in (0, {upper}]" if upper is not None else "> 0"
-        raise ConfigError(name, f"must be {'an integer' if kind is int else 'a number'} {rng}, got {v!r}")
-    return kind(v)
-
-
-class GrowingNeuralGas(OnlineModel):
+class GrowingNeuralGas(ClusterMixin, OnlineModel):
     """Growing neural gas with the sklearn-like face of :class:`cortexsim.NeuralGas`.
 
     Parameters
@@ -67,6 +58,13 @@ class GrowingNeuralGas(OnlineModel):
     decay : per-step factor of every error (0.995).
     n_steps : online steps of :meth:`fit`.
     random_state, dim, periods, chunk_size : as :class:`cortexsim.NeuralGas`.
+
+    Attributes
+    ----------
+    cluster_centers_ : (n_units_, D) float32, the active units' prototypes.
+    edges_ : (E, 2) int64 edges between rows of ``cluster_centers_``.
+    labels_ : nearest unit of each training row (after :meth:`fit` on an array).
+    n_units_, t_, seed_, n_features_in_ : units now, steps done, the random seed used, D.
     """
 
     _kind = "growing_neural_gas"
@@ -76,31 +74,42 @@ class GrowingNeuralGas(OnlineModel):
                  n_steps: int = 20_000, dim: int | None = None,
                  periods: Sequence[float | None] | None = None, random_state: int | None = None,
                  chunk_size: int = 4096):
-        self.max_units = _positive(max_units, "max_units", int)
-        if self.max_units < 2:
-            raise ConfigError("max_units", f"must be >= 2, got {max_units!r}")
-        self.insert_every = _positive(insert_every, "insert_every", int)
-        self.eps_b = _positive(eps_b, "eps_b", upper=1.0)
-        self.eps_n = _positive(eps_n, "eps_n", upper=1.0)
-        self.max_age = _positive(max_age, "max_age", int)
-        self.alpha = _positive(alpha, "alpha", upper=1.0)
-        self.decay = _positive(decay, "decay", upper=1.0)
-        self.n_steps = _positive(n_steps, "n_steps", int)
-        self.chunk_size = _positive(chunk_size, "chunk_size", int)
+        self.max_units = max_units
+        self.insert_every = insert_every
+        self.eps_b = eps_b
+        self.eps_n = eps_n
+        self.max_age = max_age
+        self.alpha = alpha
+        self.decay = decay
+        self.n_steps = n_steps
         self.dim = dim
-        self.periods = None if periods is None else tuple(periods)
-        if self.periods is not None and any(self.periods):
-            raise ConfigError("periods", "growing neural gas does not support periodic dimensions")
+        self.periods = periods
         self.random_state = random_state
-        self._w = None
-        self.t_ = 0
+        self.chunk_size = chunk_size
 
     # ----------------------------------------------------------------- setup
+    def _validate_params(self) -> None:
+        check_int(self.max_units, "max_units", 2)
+        check_int(self.insert_every, "insert_every", 1)
+        check_number(self.eps_b, "eps_b", 0.0, 1.0, low_open=True)
+        check_number(self.eps_n, "eps_n", 0.0, 1.0, low_open=True)
+        check_int(self.max_age, "max_age", 1)
+        check_number(self.alpha, "alpha", 0.0, 1.0, low_open=True)
+        check_number(self.decay, "decay", 0.0, 1.0, low_open=True)
+        check_int(self.n_steps, "n_steps", 1)
+        check_int(self.chunk_size, "chunk_size", 1)
+        check_optional_int(self.dim, "dim")
+        if check_periods(self.periods) is not None and any(self.periods):
+            raise ConfigError("periods", "growing neural gas does not support periodic dimensions")
+        check_seed(self.random_state)
+
     def _setup(self, source: StimulusSource) -> None:
         d = self._resolve_input(source)
         if any(self._periods):
             raise ConfigError("periods", "growing neural gas does not support periodic dimensions")
         m = self.max_units
+        # float64 weights and a dense (m, m) int64 age matrix, all in numpy
+        check_map_memory("max_units", f"{m} units", m, d, "cpu", n_edges_matrix=m, edge_bytes=8)
         self._w = _HostWeights(np.zeros((m, d), np.float64))
         self._active = np.zeros(m, bool)
         self._error = np.zeros(m, np.float64)
@@ -116,17 +125,6 @@ class GrowingNeuralGas(OnlineModel):
         self._error[:] = 0.0
         self._age[:] = -1
         return w
-
-    def fit(self, X, y=None, progress: ProgressCallback | None = None):
-        """Start from two units and train for ``n_steps`` online steps."""
-        source = as_source(X, self.periods)
-        self._start(source)
-        self.train_steps(source, self.n_steps, progress=progress)
-        return self
-
-    def _check_dim(self, x: np.ndarray) -> None:
-        if x.ndim != 2 or x.shape[1] != self.n_features_in_:
-            raise ConfigError("X", f"must have shape (n, {self.n_features_in_}), got {x.shape}")
 
     # --------------------------------------------------------------- training
     def _present(self, x: np.ndarray, t0: int) -> None:
@@ -186,6 +184,8 @@ class GrowingNeuralGas(OnlineModel):
 
     @property
     def n_units_(self) -> int:
+        """The number of units now."""
+        self._check_fitted()
         return int(self._active.sum())
 
     @property
@@ -201,22 +201,25 @@ class GrowingNeuralGas(OnlineModel):
         e = np.stack([pos[i], pos[j]], axis=1)
         return e[np.lexsort((e[:, 1], e[:, 0]))].astype(np.int64)
 
-    def predict(self, X) -> np.ndarray:
+    def predict(self, X: np.ndarray) -> np.ndarray:
         """Row of ``cluster_centers_`` nearest to each sample."""
-        x = check_finite(np.atleast_2d(np.asarray(X, np.float64)))
-        self._check_dim(x)
+        # checked as float32, as the training data are: larger numbers would overflow the distances
+        x = self._check_X(X).astype(np.float64)
         c = self.cluster_centers_.astype(np.float64)
         return np.argmin(((x[:, None, :] - c[None]) ** 2).sum(-1), axis=1)
 
-    def quantization_error(self, X) -> float:
-        x = check_finite(np.atleast_2d(np.asarray(X, np.float64)))
+    def quantization_error(self, X: np.ndarray) -> float:
+        """Mean distance ||v - w_s|| between each sample and its nearest unit."""
+        x = self._check_X(X).astype(np.float64)
         c = self.cluster_centers_.astype(np.float64)
         return float(np.sqrt(((x[:, None, :] - c[None]) ** 2).sum(-1).min(axis=1)).mean())
 
     def to_sparse(self, weighted: bool = True):
+        """Symmetric scipy.sparse CSR adjacency of the edges (entries: edge lengths, or 1)."""
         return to_sparse(self.edges_, self.n_units_, self.cluster_centers_ if weighted else None)
 
     def to_networkx(self):
+        """A networkx.Graph with node attribute ``pos`` and edge attribute ``weight`` (length)."""
         return to_networkx(self.edges_, self.n_units_, self.cluster_centers_)
 
     # ------------------------------------------------------------ persistence
@@ -226,9 +229,11 @@ class GrowingNeuralGas(OnlineModel):
                 "age": self._age.copy(), "t": int(self.t_), "seed": int(self.seed_), "kind": self._kind}
 
     def set_state(self, state: dict[str, Any], source: StimulusSource | None = None) -> None:
+        """Restore :meth:`get_state`'s output."""
         w = np.asarray(state["weights"], np.float64)
-        if w.shape[0] != self.max_units:
-            raise ConfigError("weights", f"has {w.shape[0]} slots; this network has max_units={self.max_units}")
+        self._reset()
+        if w.ndim != 2 or w.shape[0] != self.max_units:
+            raise ConfigError("weights", f"has shape {w.shape}; this network has max_units={self.max_units}")
         self.seed_ = int(state["seed"])
         self._setup(source if source is not None else ArraySource(w.astype(np.float32)))
         self._w.from_numpy(w)

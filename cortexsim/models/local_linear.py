@@ -35,17 +35,29 @@ the same cooperation weights ``h_k`` as the other outputs (and its own rate
 ``eps_r(t)``), for an observed pair (z0, r0):
 
     (r_k, c_k) <- (r_k, c_k) + eps_r(t) h_k (r0 - r_k - c_k . z0_k) (1, z0_k) / (1 + |z0_k|^2).
+
+As a scikit-learn regressor, :meth:`LocalLinearMap.fit` learns y(x) from pairs
+(X, y): the first rule with (x0, y0) = (x, y), then the second with each unit's
+own displacement (dx, dy) = (x - w_k, y - theta_k), i.e. the normalised
+Widrow-Hoff rule on the local linear prediction error of eq. [2], followed by a
+neural gas step towards x.
 """
 
 from __future__ import annotations
 
+import warnings
 from typing import Any, Sequence
 
 import numpy as np
+from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.utils.validation import check_is_fitted
 
 from ..errors import ConfigError
-from ..schedules import ExponentialSchedule
+from ..validation import (check_array, check_choice, check_init, check_int, check_number, check_optional_int,
+                          check_schedule, check_seed)
+from .compat import renamed
 from .neural_gas import NeuralGas
+from .persist import Persistent
 from .trn import TopologyRepresentingNetwork
 
 COOPERATION = ("rank", "graph", "none")
@@ -54,13 +66,14 @@ COOPERATION = ("rank", "graph", "none")
 _H_CUTOFF = 1e-4
 
 
-class LocalLinearMap:
+class LocalLinearMap(RegressorMixin, Persistent, BaseEstimator):
     """Neural gas prototypes with per-unit output vectors and Jacobians.
 
     Parameters
     ----------
     n_units : N (the seed's controller uses 200).
-    in_dim, out_dim : D (input, e.g. the 4 camera coordinates) and M (output, e.g. pressures).
+    in_dim, out_dim : D (input, e.g. the 4 camera coordinates) and M (output, e.g. pressures);
+        None: from the data (or the arrays given to :meth:`initialize`).
     lam, epsilon : the neural gas's rank decay and learning rate for the prototypes
         (numbers or (initial, final) pairs, annealed over ``n_steps``).
     cooperation : ``"rank"`` (neighbours by neural-gas rank), ``"graph"`` (by hops in
@@ -69,16 +82,26 @@ class LocalLinearMap:
     coop_range : lambda_c, the cooperation range in ranks or hops, (initial, final).
     theta_epsilon, jacobian_epsilon : eps_theta and eps_A of the Widrow-Hoff rules.
     n_steps : t_max of all schedules (learning steps); past it the final values hold.
+        :meth:`fit` takes ``n_steps`` steps on rows drawn at random.
     lifetime : edge lifetime of the graph (``cooperation="graph"`` only).
+    random_state, arch : seed and Taichi backend of the neural gas.
     aux_dim : E, the number of extra features of the further 1-D output per unit
         (0: no such output).
     aux_epsilon : eps_r, its learning rate (number or (initial, final) pair).
     aux_offset_scale : sigma_r > 0 adds the input offset (x - w_s) / sigma_r to the further
         output's inputs (0: the further output depends on x only through the winner).
-    random_state, arch : seed and Taichi backend of the neural gas.
+    init : initial prototypes of :meth:`fit`: ``"samples"`` (N training inputs) or an (N, D) array.
+
+    Attributes
+    ----------
+    centers_ : (N, D) the prototypes w_s.  theta_ : (N, M) outputs.  jacobian_ : (N, M, D) A_s.
+    aux_theta_, aux_grad_ : (N,) r_s and (N, E [+ D]) c_s (``aux_dim > 0`` only).
+    gas_ : the :class:`NeuralGas` (or :class:`TopologyRepresentingNetwork`) of the prototypes.
+    coop_schedule_, theta_schedule_, jacobian_schedule_, aux_schedule_ : lambda_c(t) and the rates.
+    t_ : learning steps done.  n_features_in_, n_outputs_ : D and M.
     """
 
-    def __init__(self, n_units: int = 200, in_dim: int = 4, out_dim: int = 3,
+    def __init__(self, n_units: int = 200, in_dim: int | None = None, out_dim: int | None = None,
                  lam: float | Sequence[float] = (10.0, 0.5),
                  epsilon: float | Sequence[float] = (0.3, 0.02),
                  cooperation: str = "rank",
@@ -87,82 +110,165 @@ class LocalLinearMap:
                  jacobian_epsilon: float | Sequence[float] = (0.8, 0.3),
                  n_steps: int = 1000, lifetime: float | Sequence[float] = (20.0, 100.0),
                  random_state: int | None = 0, arch: str | None = None, aux_dim: int = 0,
-                 aux_epsilon: float | Sequence[float] = (0.5, 0.05), aux_offset_scale: float = 0.0):
-        if cooperation not in COOPERATION:
-            raise ConfigError("cooperation", f"must be one of {', '.join(COOPERATION)}, got {cooperation!r}")
-        for name, v in (("n_units", n_units), ("in_dim", in_dim), ("out_dim", out_dim), ("n_steps", n_steps)):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ConfigError(name, f"must be an integer >= 1, got {v!r}")
-        if isinstance(aux_dim, bool) or not isinstance(aux_dim, (int, np.integer)) or aux_dim < 0:
-            raise ConfigError("aux_dim", f"must be an integer >= 0, got {aux_dim!r}")
-        self.n_units, self.in_dim, self.out_dim = int(n_units), int(in_dim), int(out_dim)
-        self.aux_dim = int(aux_dim)
-        if not (isinstance(aux_offset_scale, (int, float)) and np.isfinite(aux_offset_scale)
-                and aux_offset_scale >= 0):
-            raise ConfigError("aux_offset_scale", f"must be a number >= 0, got {aux_offset_scale!r}")
-        self.aux_offset_scale = float(aux_offset_scale)
-        # Inputs of the further output: the E features, then (if sigma_r > 0) the D offsets.
-        self._aux_width = self.aux_dim + (self.in_dim if self.aux_offset_scale > 0 else 0)
+                 aux_epsilon: float | Sequence[float] = (0.5, 0.05), aux_offset_scale: float = 0.0,
+                 init: str | np.ndarray = "samples"):
+        self.n_units = n_units
+        self.in_dim = in_dim
+        self.out_dim = out_dim
+        self.lam = lam
+        self.epsilon = epsilon
         self.cooperation = cooperation
-        self.n_steps = int(n_steps)
+        self.coop_range = coop_range
+        self.theta_epsilon = theta_epsilon
+        self.jacobian_epsilon = jacobian_epsilon
+        self.n_steps = n_steps
+        self.lifetime = lifetime
         self.random_state = random_state
-        self.params = {"lam": lam, "epsilon": epsilon, "coop_range": coop_range,
-                       "theta_epsilon": theta_epsilon, "jacobian_epsilon": jacobian_epsilon,
-                       "lifetime": lifetime, "aux_epsilon": aux_epsilon}
-        self.coop_schedule = ExponentialSchedule.from_value(coop_range, n_steps, "coop_range")
-        self.theta_schedule = ExponentialSchedule.from_value(theta_epsilon, n_steps, "theta_epsilon")
-        self.jacobian_schedule = ExponentialSchedule.from_value(jacobian_epsilon, n_steps, "jacobian_epsilon")
-        self.aux_schedule = ExponentialSchedule.from_value(aux_epsilon, n_steps, "aux_epsilon")
-        for s, name in ((self.theta_schedule, "theta_epsilon"), (self.jacobian_schedule, "jacobian_epsilon"),
-                        (self.aux_schedule, "aux_epsilon")):
-            if max(s.initial, s.final) > 1:
-                raise ConfigError(name, f"learning rates must be in (0, 1], got {self.params[name]!r}")
-        if cooperation == "graph":
-            self.gas: NeuralGas = TopologyRepresentingNetwork(n_units, in_dim, lam=lam, epsilon=epsilon,
-                                                             lifetime=lifetime, n_steps=n_steps,
-                                                             random_state=random_state, arch=arch)
-        else:
-            self.gas = NeuralGas(n_units, in_dim, lam=lam, epsilon=epsilon, n_steps=n_steps,
-                                 random_state=random_state, arch=arch)
-        self.theta: np.ndarray | None = None      # (N, M)
-        self.jacobian: np.ndarray | None = None   # (N, M, D)
-        self.aux_theta: np.ndarray | None = None  # (N,)   r_s  (aux_dim > 0 only)
-        self.aux_grad: np.ndarray | None = None   # (N, E [+ D]) c_s
-        self.t_ = 0
+        self.arch = arch
+        self.aux_dim = aux_dim
+        self.aux_epsilon = aux_epsilon
+        self.aux_offset_scale = aux_offset_scale
+        self.init = init
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.target_tags.multi_output = True
+        return tags
+
+    def __sklearn_is_fitted__(self) -> bool:
+        return "t_" in self.__dict__
 
     # ------------------------------------------------------------------ setup
+    def _prepare(self, d: int, m: int) -> None:
+        """Forget what was learned; check the parameters against D = d inputs and M = m outputs."""
+        for key in [k for k in self.__dict__ if k.endswith("_") and not k.startswith("__")]:
+            del self.__dict__[key]
+        check_choice(self.cooperation, "cooperation", COOPERATION)
+        check_int(self.n_units, "n_units", 1)
+        for name, value, have in (("in_dim", self.in_dim, d), ("out_dim", self.out_dim, m)):
+            if check_optional_int(value, name) not in (None, have):
+                raise ConfigError(name, f"is {value} but the data have {have}")
+        check_int(self.n_steps, "n_steps", 1)
+        check_int(self.aux_dim, "aux_dim", 0)
+        sigma_r = check_number(self.aux_offset_scale, "aux_offset_scale", 0.0)
+        self.coop_schedule_ = check_schedule(self.coop_range, "coop_range", self.n_steps)
+        self.theta_schedule_ = check_schedule(self.theta_epsilon, "theta_epsilon", self.n_steps, high=1.0)
+        self.jacobian_schedule_ = check_schedule(self.jacobian_epsilon, "jacobian_epsilon", self.n_steps, high=1.0)
+        self.aux_schedule_ = check_schedule(self.aux_epsilon, "aux_epsilon", self.n_steps, high=1.0)
+        self.n_features_in_, self.n_outputs_ = d, m
+        self._single_output = False  # fit with a 1-D y: predict returns (n,)
+        # Inputs of the further output: the E features, then (if sigma_r > 0) the D offsets.
+        self._aux_width = self.aux_dim + (d if sigma_r > 0 else 0)
+
+    def _new_gas(self, centers: np.ndarray | str) -> NeuralGas:
+        seed = 0 if self.random_state is None else self.random_state
+        kw = dict(n_units=self.n_units, dim=self.n_features_in_, lam=self.lam, epsilon=self.epsilon,
+                  n_steps=self.n_steps, random_state=seed, arch=self.arch, init=centers)
+        if self.cooperation == "graph":
+            return TopologyRepresentingNetwork(lifetime=self.lifetime, **kw)
+        return NeuralGas(**kw)
+
     def initialize(self, centers: np.ndarray, theta: np.ndarray, jacobian: np.ndarray,
                    aux: float | np.ndarray = 0.0) -> "LocalLinearMap":
         """Set the initial entries: prototypes (N, D), outputs (N, M) or (M,), Jacobians (N, M, D) or
         (M, D), and (``aux_dim > 0``) the further output r_s, (N,) or a number (its gradients c_s start at 0)."""
         c = np.asarray(centers, np.float64)
-        if c.shape != (self.n_units, self.in_dim):
-            raise ConfigError("centers", f"must have shape {(self.n_units, self.in_dim)}, got {c.shape}")
-        th = np.broadcast_to(np.asarray(theta, np.float64), (self.n_units, self.out_dim)).copy()
-        jac = np.broadcast_to(np.asarray(jacobian, np.float64),
-                              (self.n_units, self.out_dim, self.in_dim)).copy()
+        jac0 = np.asarray(jacobian, np.float64)
+        d = self.in_dim if self.in_dim is not None else (c.shape[-1] if c.ndim else 0)
+        m = self.out_dim if self.out_dim is not None else (jac0.shape[-2] if jac0.ndim >= 2 else 0)
+        self._prepare(d, m)
+        if c.shape != (self.n_units, d):
+            raise ConfigError("centers", f"must have shape {(self.n_units, d)}, got {c.shape}")
+        th = np.broadcast_to(np.asarray(theta, np.float64), (self.n_units, m)).copy()
+        jac = np.broadcast_to(jac0, (self.n_units, m, d)).copy()
         if not (np.all(np.isfinite(c)) and np.all(np.isfinite(th)) and np.all(np.isfinite(jac))):
             raise ConfigError("initialize", "initial entries must be finite")
-        seed = 0 if self.random_state is None else int(self.random_state)
-        self.gas.set_state({"weights": c, "t": 0, "seed": seed, "periods": np.zeros(self.in_dim)})
-        self.theta, self.jacobian, self.t_ = th, jac, 0
+        self.gas_ = self._new_gas(c).initialize()
+        self.theta_, self.jacobian_ = th, jac
         if self.aux_dim:
             r = np.broadcast_to(np.asarray(aux, np.float64), (self.n_units,)).copy()
             if not np.all(np.isfinite(r)):
                 raise ConfigError("initialize", "initial entries must be finite")
-            self.aux_theta, self.aux_grad = r, np.zeros((self.n_units, self._aux_width))
-        self._centers = self.gas.cluster_centers_.astype(np.float64)
+            self.aux_theta_, self.aux_grad_ = r, np.zeros((self.n_units, self._aux_width))
+        self._centers = self.gas_.cluster_centers_.astype(np.float64)
+        self.t_ = 0
         return self
 
     def _check_ready(self) -> None:
-        if self.theta is None:
-            raise RuntimeError("call initialize() (or set_state()) before using the LocalLinearMap")
+        check_is_fitted(self)
 
     @property
-    def centers(self) -> np.ndarray:
+    def centers_(self) -> np.ndarray:
         """The prototypes w_s, (N, D) (a copy)."""
         self._check_ready()
         return self._centers.copy()
+
+    # ------------------------------------------------------- the estimator
+    def _check_Xy(self, X, y) -> tuple[np.ndarray, np.ndarray, bool]:
+        """X as (n, D), y as (n, M) float64 arrays, and whether y was 1-D."""
+        if y is None:
+            raise ConfigError("y", "requires y to be passed, but the target y is None")
+        check_seed(self.random_state)  # it draws the initial prototypes and the rows
+        fitted = self.__sklearn_is_fitted__()
+        x = check_array(X, n_features=self.n_features_in_ if fitted else None, dtype=np.float64)
+        try:
+            y = np.asarray(y)
+        except (TypeError, ValueError):
+            raise ConfigError("y", "must be a 1-D or 2-D array of real numbers") from None
+        y2 = check_array(y[:, None] if y.ndim == 1 else y, "y", self.n_outputs_ if fitted else None,
+                         dtype=np.float64)
+        if y2.shape[0] != x.shape[0]:
+            raise ConfigError("y", f"has {y2.shape[0]} rows but X has {x.shape[0]}")
+        return x, y2, y.ndim == 1
+
+    def _start_from(self, x: np.ndarray, y: np.ndarray, single_output: bool) -> None:
+        """:meth:`initialize` from data: prototypes ``init`` (or N rows of x), outputs mean(y), A = 0."""
+        if isinstance(self.init, str):
+            check_init(self.init, ("samples",), self.n_units)
+            rng = np.random.default_rng([0 if self.random_state is None else self.random_state, 1])
+            centers = x[rng.choice(x.shape[0], self.n_units, replace=x.shape[0] < self.n_units)]
+        else:
+            centers = check_init(self.init, ("samples",), self.n_units, x.shape[1])
+        self.initialize(centers, y.mean(axis=0), np.zeros((y.shape[1], x.shape[1])))
+        self._single_output = bool(single_output)
+
+    def fit(self, X: np.ndarray, y: np.ndarray) -> "LocalLinearMap":
+        """Initialise from (X, y), then ``n_steps`` learning steps on rows drawn at random (returns self)."""
+        x, y2, single = self._check_Xy(X, y)
+        self._start_from(x, y2, single)
+        rows = np.random.default_rng([0 if self.random_state is None else self.random_state, 0]).integers(
+            0, x.shape[0], self.n_steps)
+        self._learn_rows(x[rows], y2[rows])
+        return self
+
+    def partial_fit(self, X: np.ndarray, y: np.ndarray) -> "LocalLinearMap":
+        """One learning step per row of (X, y), in order (the first call initialises from them)."""
+        x, y2, single = self._check_Xy(X, y)
+        if not self.__sklearn_is_fitted__():
+            self._start_from(x, y2, single)
+        self._learn_rows(x, y2)
+        return self
+
+    def _learn_rows(self, x: np.ndarray, y: np.ndarray) -> None:
+        for xk, yk in zip(x, y):
+            self._learn_pair(xk, yk)
+            self.adapt_prototypes(xk)
+            self.t_ += 1
+
+    def _learn_pair(self, x: np.ndarray, y: np.ndarray) -> None:
+        """The Widrow-Hoff rules of the module docstring for the observed pair (x, y), A_k with
+        each unit's displacement (x - w_k, y - theta_k) (fits eq. [2] around every w_k)."""
+        t = self.t_
+        h = self.neighbourhood(x, float(self.coop_schedule_.values(t, t + 1)[0]))
+        k = np.nonzero(h)[0]
+        dx = x - self._centers[k]                                              # (K, D)
+        err = y - self.theta_[k] - np.einsum("kmd,kd->km", self.jacobian_[k], dx)
+        self.theta_[k] += (float(self.theta_schedule_.values(t, t + 1)[0]) * h[k])[:, None] * err
+        err = y - self.theta_[k] - np.einsum("kmd,kd->km", self.jacobian_[k], dx)
+        n2 = np.einsum("kd,kd->k", dx, dx)
+        ok = n2 > 0
+        step = float(self.jacobian_schedule_.values(t, t + 1)[0]) * h[k][ok] / n2[ok]
+        self.jacobian_[k[ok]] += step[:, None, None] * err[ok][:, :, None] * dx[ok][:, None, :]
 
     # ---------------------------------------------------------------- queries
     def nearest(self, x: np.ndarray, k: int = 1) -> np.ndarray:
@@ -174,12 +280,26 @@ class LocalLinearMap:
         idx = np.argpartition(d, k - 1)[:k]
         return idx[np.argsort(d[idx])]
 
-    def predict(self, x: np.ndarray, n_average: int = 1) -> np.ndarray:
-        """``theta_s + A_s (x - w_s)`` of the winner, or the mean over the ``n_average``
-        nearest units' linear predictions (the seed's averaging of the motor response)."""
+    def predict(self, X: np.ndarray, n_average: int = 1) -> np.ndarray:
+        """``theta_s + A_s (x - w_s)`` of the winner (eq. [2]) for each row of X, (n, M) (or (n,)
+        after fitting a 1-D y); or the mean over the ``n_average`` nearest units' linear
+        predictions (the seed's averaging of the motor response).
+
+        A 1-D ``X`` is one sample, returned as (M,): deprecated, pass ``X[None, :]``.
+        """
+        if isinstance(X, np.ndarray) and X.ndim == 1:
+            warnings.warn("predict(x) of one 1-D sample is deprecated; use predict(x[None, :])[0]",
+                          DeprecationWarning, stacklevel=2)
+            return self._predict_one(X, n_average)
+        self._check_ready()
+        x = check_array(X, n_features=self.n_features_in_, dtype=np.float64)
+        out = np.stack([self._predict_one(row, n_average) for row in x])
+        return out[:, 0] if self._single_output else out
+
+    def _predict_one(self, x: np.ndarray, n_average: int) -> np.ndarray:
         idx = self.nearest(x, n_average)
         x = np.asarray(x, np.float64)
-        local = self.theta[idx] + np.einsum("kmd,kd->km", self.jacobian[idx], x - self._centers[idx])
+        local = self.theta_[idx] + np.einsum("kmd,kd->km", self.jacobian_[idx], x - self._centers[idx])
         return local.mean(axis=0)
 
     def _aux_features(self, features: np.ndarray) -> np.ndarray:
@@ -204,11 +324,11 @@ class LocalLinearMap:
         e = self._aux_features(features)
         idx = self.nearest(x, n_average)
         z = self._aux_inputs(idx, x, e)
-        return float(np.mean(self.aux_theta[idx] + np.einsum("ke,ke->k", self.aux_grad[idx], z)))
+        return float(np.mean(self.aux_theta_[idx] + np.einsum("ke,ke->k", self.aux_grad_[idx], z)))
 
     def local_jacobian(self, x: np.ndarray, n_average: int = 1) -> np.ndarray:
         """``A_s`` of the winner (or the mean over the ``n_average`` nearest), (M, D)."""
-        return self.jacobian[self.nearest(x, n_average)].mean(axis=0)
+        return self.jacobian_[self.nearest(x, n_average)].mean(axis=0)
 
     def neighbourhood(self, x: np.ndarray, coop_range: float) -> np.ndarray:
         """Cooperation weights h_k for stimulus x: exp(-rank/lambda_c) or exp(-hops/lambda_c)."""
@@ -231,7 +351,7 @@ class LocalLinearMap:
     def _graph_hops(self, source: int) -> np.ndarray:
         from scipy.sparse.csgraph import shortest_path
 
-        graph = self.gas.to_sparse(weighted=False)
+        graph = self.gas_.to_sparse(weighted=False)
         # Units not connected to the winner are infinitely far: they do not learn.
         return shortest_path(graph, directed=False, unweighted=True, indices=source)
 
@@ -243,9 +363,9 @@ class LocalLinearMap:
         ``dw_k``, so that the local linear map it represents stays where it was.
         """
         self._check_ready()
-        self.gas.partial_fit(np.asarray(x, np.float32)[None, :])
-        new = self.gas.cluster_centers_.astype(np.float64)
-        self.theta += np.einsum("kmd,kd->km", self.jacobian, new - self._centers)
+        self.gas_.partial_fit(np.asarray(x, np.float32)[None, :])
+        new = self.gas_.cluster_centers_.astype(np.float64)
+        self.theta_ += np.einsum("kmd,kd->km", self.jacobian_, new - self._centers)
         self._centers = new
 
     def learn(self, x: np.ndarray, x0: np.ndarray | None = None, y0: np.ndarray | None = None,
@@ -270,9 +390,9 @@ class LocalLinearMap:
         self._check_ready()
         x = np.asarray(x, np.float64)
         t = self.t_
-        lam_c = float(self.coop_schedule.values(t, t + 1)[0]) if coop_range is None else float(coop_range)
-        eps_t = max(float(self.theta_schedule.values(t, t + 1)[0]), rate_floor)
-        eps_a = max(float(self.jacobian_schedule.values(t, t + 1)[0]), rate_floor)
+        lam_c = float(self.coop_schedule_.values(t, t + 1)[0]) if coop_range is None else float(coop_range)
+        eps_t = max(float(self.theta_schedule_.values(t, t + 1)[0]), rate_floor)
+        eps_a = max(float(self.jacobian_schedule_.values(t, t + 1)[0]), rate_floor)
         h = self.neighbourhood(x, lam_c)
         k = np.nonzero(h)[0]
         hk = h[k]
@@ -280,23 +400,23 @@ class LocalLinearMap:
             dx, dy = np.asarray(dx, np.float64), np.asarray(dy, np.float64)
             n2 = float(dx @ dx)
             if n2 > 0 and np.all(np.isfinite(dx)) and np.all(np.isfinite(dy)):
-                err = dy - self.jacobian[k] @ dx                       # (K, M)
-                self.jacobian[k] += (eps_a * hk)[:, None, None] * err[:, :, None] * dx[None, None, :] / n2
+                err = dy - self.jacobian_[k] @ dx                       # (K, M)
+                self.jacobian_[k] += (eps_a * hk)[:, None, None] * err[:, :, None] * dx[None, None, :] / n2
         if x0 is not None and y0 is not None:
             x0, y0 = np.asarray(x0, np.float64), np.asarray(y0, np.float64)
             if np.all(np.isfinite(x0)) and np.all(np.isfinite(y0)):
-                pred = self.theta[k] + np.einsum("kmd,kd->km", self.jacobian[k], x0 - self._centers[k])
-                self.theta[k] += (eps_t * hk)[:, None] * (y0 - pred)
+                pred = self.theta_[k] + np.einsum("kmd,kd->km", self.jacobian_[k], x0 - self._centers[k])
+                self.theta_[k] += (eps_t * hk)[:, None] * (y0 - pred)
         if aux_features is not None and aux_target is not None:
             e0, r0 = self._aux_features(aux_features), float(aux_target)
             xa = x if x0 is None else np.asarray(x0, np.float64)
             if np.all(np.isfinite(e0)) and np.isfinite(r0) and np.all(np.isfinite(xa)):
-                eps_r = max(float(self.aux_schedule.values(t, t + 1)[0]), rate_floor)
+                eps_r = max(float(self.aux_schedule_.values(t, t + 1)[0]), rate_floor)
                 z = self._aux_inputs(k, xa, e0)                                   # (K, E [+ D])
-                err = r0 - self.aux_theta[k] - np.einsum("ke,ke->k", self.aux_grad[k], z)
+                err = r0 - self.aux_theta_[k] - np.einsum("ke,ke->k", self.aux_grad_[k], z)
                 step = eps_r * hk * err / (1.0 + np.einsum("ke,ke->k", z, z))
-                self.aux_theta[k] += step
-                self.aux_grad[k] += step[:, None] * z
+                self.aux_theta_[k] += step
+                self.aux_grad_[k] += step[:, None] * z
         if adapt:
             self.adapt_prototypes(x)
         if advance:
@@ -307,26 +427,33 @@ class LocalLinearMap:
     def get_state(self) -> dict[str, Any]:
         """Arrays and counters that restore this map exactly (see :meth:`set_state`)."""
         self._check_ready()
-        gas = self.gas.get_state()
-        state = {"theta": self.theta.copy(), "jacobian": self.jacobian.copy(), "t": int(self.t_),
+        gas = self.gas_.get_state()
+        state = {"theta": self.theta_.copy(), "jacobian": self.jacobian_.copy(), "t": int(self.t_),
                  "gas_weights": gas["weights"], "gas_t": int(gas["t"]), "gas_seed": int(gas["seed"])}
         if "edge_age" in gas:
             state["gas_edge_age"] = gas["edge_age"]
         if self.aux_dim:
-            state["aux_theta"], state["aux_grad"] = self.aux_theta.copy(), self.aux_grad.copy()
+            state["aux_theta"], state["aux_grad"] = self.aux_theta_.copy(), self.aux_grad_.copy()
+        if self._single_output:
+            state["single_output"] = True
         return state
 
     def set_state(self, state: dict[str, Any]) -> None:
+        """Restore :meth:`get_state`'s output."""
         th = np.asarray(state["theta"], np.float64)
         jac = np.asarray(state["jacobian"], np.float64)
-        if th.shape != (self.n_units, self.out_dim) or jac.shape != (self.n_units, self.out_dim, self.in_dim):
+        if th.ndim != 2 or jac.ndim != 3:
+            raise ConfigError("state", f"theta/jacobian must be (N, M) and (N, M, D), got {th.shape}/{jac.shape}")
+        self._prepare(jac.shape[2], th.shape[1])
+        if th.shape != (self.n_units, self.n_outputs_) or jac.shape[:2] != th.shape:
             raise ConfigError("state", f"theta/jacobian shapes {th.shape}/{jac.shape} do not fit "
-                                       f"N={self.n_units}, M={self.out_dim}, D={self.in_dim}")
+                                       f"N={self.n_units}, M={self.n_outputs_}, D={self.n_features_in_}")
         gas = {"weights": np.asarray(state["gas_weights"]), "t": int(state["gas_t"]),
-               "seed": int(state["gas_seed"]), "periods": np.zeros(self.in_dim)}
+               "seed": int(state["gas_seed"]), "periods": np.zeros(self.n_features_in_)}
         if "gas_edge_age" in state:
             gas["edge_age"] = np.asarray(state["gas_edge_age"])
-        self.gas.set_state(gas)
+        self.gas_ = self._new_gas("uniform")
+        self.gas_.set_state(gas)
         if self.aux_dim:
             if "aux_theta" not in state or "aux_grad" not in state:
                 raise ConfigError("state", f"this map has aux_dim={self.aux_dim} but the state has no "
@@ -336,10 +463,27 @@ class LocalLinearMap:
             if r.shape != (self.n_units,) or c.shape != (self.n_units, self._aux_width):
                 raise ConfigError("state", f"aux shapes {r.shape}/{c.shape} do not fit N={self.n_units}, "
                                            f"E={self.aux_dim} (+D offsets if aux_offset_scale > 0)")
-            self.aux_theta, self.aux_grad = r.copy(), c.copy()
-        self.theta, self.jacobian, self.t_ = th.copy(), jac.copy(), int(state["t"])
-        self._centers = self.gas.cluster_centers_.astype(np.float64)
+            self.aux_theta_, self.aux_grad_ = r.copy(), c.copy()
+        self.theta_, self.jacobian_, self.t_ = th.copy(), jac.copy(), int(state["t"])
+        self._single_output = bool(state.get("single_output", False))
+        self._centers = self.gas_.cluster_centers_.astype(np.float64)
 
-    def __repr__(self) -> str:
-        return (f"LocalLinearMap(n_units={self.n_units}, in_dim={self.in_dim}, out_dim={self.out_dim}, "
-                f"cooperation={self.cooperation!r}, aux_dim={self.aux_dim})")
+    # ----------------------------------------------- deprecated old names
+    theta = renamed("theta_", "theta")
+    jacobian = renamed("jacobian_", "jacobian")
+    aux_theta = renamed("aux_theta_", "aux_theta")
+    aux_grad = renamed("aux_grad_", "aux_grad")
+    centers = renamed("centers_", "centers", writable=False)
+    gas = renamed("gas_", "gas", writable=False)
+    coop_schedule = renamed("coop_schedule_", "coop_schedule")
+    theta_schedule = renamed("theta_schedule_", "theta_schedule")
+    jacobian_schedule = renamed("jacobian_schedule_", "jacobian_schedule")
+    aux_schedule = renamed("aux_schedule_", "aux_schedule")
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """Deprecated: the schedule parameters; use get_params()."""
+        warnings.warn("params is deprecated and will be removed in the next release; use get_params()",
+                      DeprecationWarning, stacklevel=2)
+        keys = ("lam", "epsilon", "coop_range", "theta_epsilon", "jacobian_epsilon", "lifetime", "aux_epsilon")
+        return {k: getattr(self, k) for k in keys}

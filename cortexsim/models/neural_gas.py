@@ -5,29 +5,27 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 import numpy as np
+from sklearn.base import ClusterMixin
 
-from ..backend import ensure_init
+from ..backend import current_arch, ensure_init
 from ..errors import ConfigError
-from ..features.base import ArraySource, StimulusSource, as_source, check_finite
+from ..features.base import ArraySource, StimulusSource
 from ..kernels.bmu import find_bmus
-from ..kernels.modes import resolve_mode
+from ..kernels.modes import MODES, resolve_mode
 from ..kernels.neural_gas import (batch_neural_gas_epoch, make_neural_gas_kernel, max_ranks,
                                   ranks_needed)
+from ..memory import check_map_memory
 from ..schedules import ExponentialSchedule
-from .online import OnlineModel, ProgressCallback  # seeding, block-seeded stream, partial_fit
+from ..validation import (check_arch, check_array, check_choice, check_init, check_int, check_number,
+                          check_optional_int, check_periods, check_schedule, check_seed)
+from .compat import renamed
+from .online import OnlineModel, ProgressCallback, restore_setup  # seeding, block-seeded stream, partial_fit
 
 INITS = ("uniform", "samples")
 ALGORITHMS = ("online", "batch")
 
 
-
-def _positive_int(value: Any, name: str, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ConfigError(name, f"must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-class NeuralGas(OnlineModel):
+class NeuralGas(ClusterMixin, OnlineModel):
     """N prototypes w_i distributed over data of any dimension by neural gas.
 
     Each online step ranks the units by their distance to the stimulus v
@@ -50,63 +48,83 @@ class NeuralGas(OnlineModel):
     n_steps : t_max, the online steps of :meth:`fit`.
     tol : rank cut-off; units whose update factor is below ``tol`` times the
         winner's are skipped.
-    init : ``"uniform"`` over the data's bounding box, or ``"samples"`` (N stimuli).
+    init : ``"uniform"`` over the data's bounding box, ``"samples"`` (N stimuli), or the
+        initial prototypes as an (N, D) array.
     algorithm : ``"online"`` or ``"batch"`` (Cottrell et al. 2006; array data
         only, ``n_epochs`` epochs with lambda annealed over them).
     random_state, arch, kernel_mode, chunk_size : as :class:`cortexsim.SOM`.
+
+    Attributes
+    ----------
+    cluster_centers_ : (N, D) float32, the prototypes w_i.
+    labels_ : nearest unit of each training row (after :meth:`fit` on an array).
+    lam_schedule_, epsilon_schedule_ : lambda(t) and eps(t).
+    t_ : online steps (batch: epochs) done.  seed_ : the random seed used.  n_features_in_ : D.
     """
 
     _kind = "neural_gas"
     _chl = False
+    _device_attrs = ("_w",)
+    _compiled_attrs = ("_kernel",)
 
     def __init__(self, n_units: int = 100, dim: int | None = None,
                  periods: Sequence[float | None] | None = None,
                  lam: float | Sequence[float] = (10.0, 0.01),
                  epsilon: float | Sequence[float] = (0.5, 0.005), n_steps: int = 40_000,
-                 tol: float = 1e-4, init: str = "uniform", algorithm: str = "online",
+                 tol: float = 1e-4, init: str | np.ndarray = "uniform", algorithm: str = "online",
                  n_epochs: int = 30, random_state: int | None = None, arch: str | None = None,
                  kernel_mode: str = "auto", chunk_size: int = 65_536):
-        self.n_units = _positive_int(n_units, "n_units")
-        self.n_steps = _positive_int(n_steps, "n_steps")
-        self.n_epochs = _positive_int(n_epochs, "n_epochs")
-        self.chunk_size = _positive_int(chunk_size, "chunk_size")
-        if dim is not None:
-            dim = _positive_int(dim, "dim")
-        if init not in INITS:
-            raise ConfigError("init", f"must be one of {', '.join(INITS)}, got {init!r}")
-        if algorithm not in ALGORITHMS:
-            raise ConfigError("algorithm", f"must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
-        if not (isinstance(tol, (int, float)) and 0 < tol < 1):
-            raise ConfigError("tol", f"must be a number in (0, 1), got {tol!r}")
+        self.n_units = n_units
         self.dim = dim
-        self.periods = None if periods is None else tuple(periods)
+        self.periods = periods
         self.lam = lam
         self.epsilon = epsilon
-        self.tol = float(tol)
+        self.n_steps = n_steps
+        self.tol = tol
         self.init = init
         self.algorithm = algorithm
+        self.n_epochs = n_epochs
         self.random_state = random_state
         self.arch = arch
         self.kernel_mode = kernel_mode
-        self.lam_schedule = ExponentialSchedule.from_value(lam, n_steps, "lam")
-        self.epsilon_schedule = ExponentialSchedule.from_value(epsilon, n_steps, "epsilon")
-        if self.epsilon_schedule.initial > 1 or self.epsilon_schedule.final > 1:
-            raise ConfigError("epsilon", f"learning rates must be in (0, 1], got {epsilon!r}")
-        self._w = None      # Taichi ndarray (N, D)
-        self.t_ = 0
-        self.seed_: int | None = None
+        self.chunk_size = chunk_size
 
     # ------------------------------------------------------------------ setup
-    def _setup(self, source: StimulusSource) -> None:
-        import taichi as ti
+    def _validate_params(self) -> None:
+        check_int(self.n_units, "n_units", 1)
+        check_int(self.n_steps, "n_steps", 1)
+        check_int(self.n_epochs, "n_epochs", 1)
+        check_int(self.chunk_size, "chunk_size", 1)
+        check_optional_int(self.dim, "dim")
+        check_init(self.init, INITS, self.n_units)
+        check_choice(self.algorithm, "algorithm", ALGORITHMS)
+        check_number(self.tol, "tol", 0.0, 1.0, low_open=True, high_open=True)
+        check_periods(self.periods)
+        check_seed(self.random_state)
+        check_arch(self.arch)
+        check_choice(self.kernel_mode, "kernel_mode", MODES)
+        self.lam_schedule_ = check_schedule(self.lam, "lam", self.n_steps)
+        self.epsilon_schedule_ = check_schedule(self.epsilon, "epsilon", self.n_steps, high=1.0)
 
+    lam_schedule = renamed("lam_schedule_", "lam_schedule")
+    epsilon_schedule = renamed("epsilon_schedule_", "epsilon_schedule")
+
+    def _setup(self, source: StimulusSource) -> None:
         ensure_init(self.arch)
         d = self._resolve_input(source)
-        self._mode = resolve_mode(self.kernel_mode, self.n_units)
-        lam_max = max(self.lam_schedule.initial, self.lam_schedule.final)
+        # the TRN's dense (N, N) int32 edge ages count too
+        check_map_memory("n_units", f"{self.n_units} units", self.n_units, d, current_arch(),
+                         n_edges_matrix=self.n_units if self._chl else 0)
+        self._allocate()
+
+    def _allocate(self) -> None:
+        import taichi as ti
+
+        self._mode = self.kernel_mode_ = resolve_mode(self.kernel_mode, self.n_units)  # kernel_mode_: the mode "auto" chose
+        lam_max = max(self.lam_schedule_.initial, self.lam_schedule_.final)
         self._k_max = max_ranks(lam_max, self.tol, self.n_units)
-        self._w = ti.ndarray(ti.f32, shape=(self.n_units, d))
-        self._kernel = make_neural_gas_kernel(self.n_units, d, self._periods, self._mode,
+        self._w = ti.ndarray(ti.f32, shape=(self.n_units, self.n_features_in_))
+        self._kernel = make_neural_gas_kernel(self.n_units, self.n_features_in_, self._periods, self._mode,
                                               self._k_max, self._chl)
         self._setup_graph()
 
@@ -114,33 +132,28 @@ class NeuralGas(OnlineModel):
         """Allocate the edge state (subclasses with CHL)."""
 
     def _initial_weights(self, source: StimulusSource) -> np.ndarray:
+        if not isinstance(self.init, str):
+            return check_init(self.init, INITS, self.n_units, self.n_features_in_)
         rng = np.random.default_rng([self.seed_, 1])
         if self.init == "samples":
-            return check_finite(np.asarray(source.sample(self.n_units, rng), np.float32), "stimuli")
+            return check_array(source.sample(self.n_units, rng), "stimuli", self.n_features_in_)
         lo, hi = (np.asarray(b, np.float64) for b in source.bounds())
         return rng.uniform(lo, hi, size=(self.n_units, lo.shape[0])).astype(np.float32)
 
     # --------------------------------------------------------------- training
-    def fit(self, X, y=None, progress: ProgressCallback | None = None):
-        """Initialise and train: ``n_steps`` online steps, or ``n_epochs`` batch epochs.
-
-        ``X`` is a stimulus source or an (n_samples, D) array (rows drawn at
-        random, one per online step; all rows per batch epoch).
-        """
-        source = as_source(X, self.periods)
-        self._start(source)
+    def _train(self, source: StimulusSource, progress: ProgressCallback | None) -> None:
+        """``n_steps`` online steps, or ``n_epochs`` batch epochs (array data: all rows per epoch)."""
         if self.algorithm == "batch":
             self._fit_batch(source, progress)
         else:
             self.train_steps(source, self.n_steps, progress=progress)
-        return self
 
     def _fit_batch(self, source: StimulusSource, progress: ProgressCallback | None) -> None:
         if not isinstance(source, ArraySource):
             raise ConfigError("algorithm", "batch neural gas needs an array of data, not a stimulus source")
         if any(self._periods):
             raise ConfigError("algorithm", "batch neural gas does not support periodic dimensions")
-        lam = ExponentialSchedule(self.lam_schedule.initial, self.lam_schedule.final,
+        lam = ExponentialSchedule(self.lam_schedule_.initial, self.lam_schedule_.final,
                                   max(self.n_epochs - 1, 1)).values(0, self.n_epochs)
         w = self._w.to_numpy()
         for e, lam_e in enumerate(lam):
@@ -152,10 +165,10 @@ class NeuralGas(OnlineModel):
 
     def _step_arrays(self, t0: int, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The kernel's per-step arrays pf = (1/lambda, eps, T) and pi = (K, -, -)."""
-        lam = self.lam_schedule.values(t0, t0 + n)
+        lam = self.lam_schedule_.values(t0, t0 + n)
         pf = np.empty((n, 3), np.float32)
         pf[:, 0] = 1.0 / lam
-        pf[:, 1] = self.epsilon_schedule.values(t0, t0 + n)
+        pf[:, 1] = self.epsilon_schedule_.values(t0, t0 + n)
         pf[:, 2] = self._lifetimes(t0, n)
         pi = np.zeros((n, 3), np.int32)
         pi[:, 0] = np.minimum(ranks_needed(lam, self.tol, self.n_units), self._k_max)
@@ -181,10 +194,6 @@ class NeuralGas(OnlineModel):
         self.last_second_winners_ = out[:, 2]
 
     # ---------------------------------------------------------------- queries
-    def _check_dim(self, x: np.ndarray) -> None:
-        if x.ndim != 2 or x.shape[1] != self.n_features_in_:
-            raise ConfigError("X", f"must have shape (n, {self.n_features_in_}), got {x.shape}")
-
     @property
     def cluster_centers_(self) -> np.ndarray:
         """The prototypes w_i as an (N, D) float32 array (a copy)."""
@@ -194,44 +203,34 @@ class NeuralGas(OnlineModel):
     @cluster_centers_.setter
     def cluster_centers_(self, value: np.ndarray) -> None:
         self._check_fitted()
-        v = check_finite(np.asarray(value, np.float32), "cluster_centers_")
-        if v.shape != (self.n_units, self.n_features_in_):
+        v = check_array(value, "cluster_centers_", self.n_features_in_)
+        if v.shape[0] != self.n_units:
             raise ConfigError("cluster_centers_", f"must have shape {(self.n_units, self.n_features_in_)}, got {v.shape}")
         self._w.from_numpy(np.ascontiguousarray(v))
 
     def _bmus(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        self._check_fitted()
-        x = check_finite(np.atleast_2d(np.asarray(X, dtype=np.float32)))
-        self._check_dim(x)
+        x = self._check_X(X)
         return find_bmus(self._w.to_numpy(), x, self._periods)
 
-    def predict(self, X) -> np.ndarray:
-        """Index of the nearest unit (the Voronoi cell) for each sample."""
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        """Index of the nearest unit, s = argmin_i ||v - w_i|| (its Voronoi cell; Schulten & Zeller
+        eq. [1]), for each sample."""
         return self._bmus(X)[0].astype(np.int64)
 
-    def quantization_error(self, X) -> float:
+    def quantization_error(self, X: np.ndarray) -> float:
         """Mean distance ||v - w_s|| between each sample and its nearest unit."""
         return float(np.mean(np.sqrt(self._bmus(X)[2])))
 
-    def distortion(self, X) -> float:
+    def distortion(self, X: np.ndarray) -> float:
         """Mean squared distance ||v - w_s||^2 (the quantity neural gas minimises as lambda -> 0)."""
         return float(np.mean(self._bmus(X)[2].astype(np.float64)))
 
     # ------------------------------------------------------------ persistence
     def set_state(self, state: dict[str, Any], source: StimulusSource | None = None) -> None:
-        """Restore :meth:`get_state`'s output (``source`` gives D when not fitted)."""
+        """Restore :meth:`get_state`'s output (``source``, if given, must have the weights' D)."""
         w = np.asarray(state["weights"], np.float32)
         if w.ndim != 2 or w.shape[0] != self.n_units:
             raise ConfigError("weights", f"must have {self.n_units} rows, got shape {w.shape}")
-        self.seed_ = int(state["seed"])
-        per = [float(p) or None for p in np.asarray(state["periods"])]
-        if self._w is None:
-            if self.periods is None:
-                self.periods = tuple(per)
-            self._setup(source if source is not None else ArraySource(w, per))
+        restore_setup(self, w, state, source)
         self._w.from_numpy(w)
         self.t_ = int(state["t"])
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}(n_units={self.n_units}, n_steps={self.n_steps})"
-

@@ -8,7 +8,8 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..kernels.som import make_som_kernel
-from ..schedules import ExponentialSchedule
+from ..validation import check_number, check_optional_int, check_schedule
+from .compat import renamed
 from .sheet import SheetModel
 
 
@@ -33,7 +34,8 @@ class SOM(SheetModel):
     n_steps : t_max, the number of online steps of :meth:`fit`.
     truncate : units farther than truncate*sigma from the winner are not updated
         (largest neglected h: exp(-truncate^2/2), 3.4e-4 for the default 4).
-    init : ``"random"`` (uniform over the data's range) or ``"retinotopic"``.
+    init : ``"random"`` (uniform over the data's range), ``"retinotopic"``, or the initial
+        weights as an (H * W, D) or (H, W, D) array.
     random_state : seed (int) for the initial weights and the stimulus stream.
     arch : Taichi backend (``auto``, ``cpu``, ``cuda``, ``vulkan``, ``metal``).
     kernel_mode : ``auto``, ``serial`` or ``parallel`` (see cortexsim.kernels).
@@ -41,6 +43,13 @@ class SOM(SheetModel):
         remaining ones are *outputs* attached to each unit (e.g. the motor
         vector V_j of seed eq. [6]) that eq. [7] moves towards the presented
         values without their taking part in the match.  None: all dimensions.
+
+    Attributes
+    ----------
+    weights_ : (H, W, D) float32, the prototypes w_j.
+    labels_ : winner of each training row (after :meth:`fit` on an array).
+    sigma_schedule_, epsilon_schedule_ : sigma(t) and eps(t) (eqs. [10], [8]).
+    t_ : online steps done.  seed_ : the random seed used.  n_features_in_ : D.
     """
 
     _kind = "som"
@@ -49,26 +58,28 @@ class SOM(SheetModel):
                  topology: str = "torus", periods: Sequence[float | None] | None = None,
                  sigma: float | Sequence[float] = (8.0, 1.0),
                  epsilon: float | Sequence[float] = (0.5, 0.01), n_steps: int = 100_000,
-                 truncate: float = 4.0, init: str = "random", random_state: int | None = None,
+                 truncate: float = 4.0, init: str | np.ndarray = "random", random_state: int | None = None,
                  arch: str | None = None, kernel_mode: str = "auto", chunk_size: int = 65_536,
                  n_match: int | None = None):
-        super().__init__(shape, dim, topology, periods, n_steps, init, random_state, arch,
-                         kernel_mode, chunk_size)
-        if n_match is not None and not (isinstance(n_match, int) and n_match >= 1):
-            raise ConfigError("n_match", f"must be None or an integer >= 1, got {n_match!r}")
-        self.n_match = n_match
+        super().__init__(shape=shape, dim=dim, topology=topology, periods=periods, n_steps=n_steps,
+                         init=init, random_state=random_state, arch=arch, kernel_mode=kernel_mode,
+                         chunk_size=chunk_size)
         self.sigma = sigma
         self.epsilon = epsilon
         self.truncate = truncate
-        self.sigma_schedule = ExponentialSchedule.from_value(sigma, n_steps, "sigma")
-        self.epsilon_schedule = ExponentialSchedule.from_value(epsilon, n_steps, "epsilon")
-        if self.epsilon_schedule.initial > 1 or self.epsilon_schedule.final > 1:
-            raise ConfigError("epsilon", f"learning rates must be in (0, 1], got {epsilon!r}")
-        if not (isinstance(truncate, (int, float)) and np.isfinite(truncate) and truncate > 0):
-            raise ConfigError("truncate", f"must be a number > 0, got {truncate!r}")
+        self.n_match = n_match
 
-    @property
-    def n_match_(self) -> int:
+    def _validate_params(self) -> None:
+        super()._validate_params()
+        check_optional_int(self.n_match, "n_match")
+        check_number(self.truncate, "truncate", 0.0, low_open=True)
+        self.sigma_schedule_ = check_schedule(self.sigma, "sigma", self.n_steps)
+        self.epsilon_schedule_ = check_schedule(self.epsilon, "epsilon", self.n_steps, high=1.0)
+
+    sigma_schedule = renamed("sigma_schedule_", "sigma_schedule")
+    epsilon_schedule = renamed("epsilon_schedule_", "epsilon_schedule")
+
+    def _matched_dims(self) -> int:
         return self.n_features_in_ if self.n_match is None else self.n_match
 
     def _build_kernel(self) -> None:
@@ -82,8 +93,8 @@ class SOM(SheetModel):
         import taichi as ti
 
         n = x.shape[0]
-        sig = self.sigma_schedule.values(t0, t0 + n)
-        eps = self.epsilon_schedule.values(t0, t0 + n)
+        sig = self.sigma_schedule_.values(t0, t0 + n)
+        eps = self.epsilon_schedule_.values(t0, t0 + n)
         xs = ti.ndarray(ti.f32, shape=x.shape)
         xs.from_numpy(np.ascontiguousarray(x, np.float32))
         s_nd = ti.ndarray(ti.f32, shape=(n,))

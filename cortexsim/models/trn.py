@@ -10,7 +10,8 @@ import numpy as np
 from ..errors import ConfigError
 from ..graph.delaunay import graph_topographic_error
 from ..graph.edges import to_networkx, to_sparse
-from ..schedules import ExponentialSchedule
+from ..validation import check_schedule
+from .compat import renamed
 from .neural_gas import NeuralGas
 
 # The edge ages are a dense (N, N) int32 matrix: 256 MiB at this size.
@@ -30,31 +31,50 @@ class TopologyRepresentingNetwork(NeuralGas):
     ----------
     lifetime : edge lifetime T, a number or (T_i, T_f), annealed exponentially
         like lambda and eps; default 20 -> 200.
-    Other parameters as :class:`NeuralGas` (``algorithm`` must be ``"online"``).
+    Other parameters as :class:`NeuralGas` (always the online algorithm).
 
     Attributes
     ----------
+    cluster_centers_, labels_, t_, seed_, n_features_in_ : as :class:`NeuralGas`.
+    lifetime_schedule_ : T(t).
     edges_ : (E, 2) int64 array of the edges, i < j, sorted.
     edge_ages_ : (E,) int array of their ages (steps won by an endpoint since last refreshed).
     """
 
     _kind = "trn"
     _chl = True
+    _device_attrs = ("_w", "_age")
+    algorithm = "online"  # not parameters: the competitive Hebbian rule needs the online steps
+    n_epochs = 1
 
     def __init__(self, n_units: int = 200, dim: int | None = None,
                  periods: Sequence[float | None] | None = None,
                  lam: float | Sequence[float] = (10.0, 0.01),
                  epsilon: float | Sequence[float] = (0.5, 0.005),
                  lifetime: float | Sequence[float] = (20.0, 200.0), n_steps: int = 40_000,
-                 tol: float = 1e-4, init: str = "uniform", random_state: int | None = None,
+                 tol: float = 1e-4, init: str | np.ndarray = "uniform", random_state: int | None = None,
                  arch: str | None = None, kernel_mode: str = "auto", chunk_size: int = 65_536):
-        super().__init__(n_units, dim, periods, lam, epsilon, n_steps, tol, init, "online", 1,
-                         random_state, arch, kernel_mode, chunk_size)
-        if not 2 <= self.n_units <= MAX_UNITS:
-            raise ConfigError("n_units", f"must be in [2, {MAX_UNITS}] (dense edge-age matrix), got {n_units!r}")
+        self.n_units = n_units
+        self.dim = dim
+        self.periods = periods
+        self.lam = lam
+        self.epsilon = epsilon
         self.lifetime = lifetime
-        self.lifetime_schedule = ExponentialSchedule.from_value(lifetime, n_steps, "lifetime")
-        self._age = None
+        self.n_steps = n_steps
+        self.tol = tol
+        self.init = init
+        self.random_state = random_state
+        self.arch = arch
+        self.kernel_mode = kernel_mode
+        self.chunk_size = chunk_size
+
+    def _validate_params(self) -> None:
+        super()._validate_params()
+        if not 2 <= self.n_units <= MAX_UNITS:
+            raise ConfigError("n_units", f"must be in [2, {MAX_UNITS}] (dense edge-age matrix), got {self.n_units!r}")
+        self.lifetime_schedule_ = check_schedule(self.lifetime, "lifetime", self.n_steps)
+
+    lifetime_schedule = renamed("lifetime_schedule_", "lifetime_schedule")
 
     def _setup_graph(self) -> None:
         import taichi as ti
@@ -63,7 +83,7 @@ class TopologyRepresentingNetwork(NeuralGas):
         self._age.from_numpy(np.zeros((self.n_units, self.n_units), np.int32))
 
     def _lifetimes(self, t0: int, n: int) -> np.ndarray:
-        return self.lifetime_schedule.values(t0, t0 + n)
+        return self.lifetime_schedule_.values(t0, t0 + n)
 
     # ---------------------------------------------------------------- graph
     def _age_matrix(self) -> np.ndarray:
@@ -89,10 +109,9 @@ class TopologyRepresentingNetwork(NeuralGas):
         """A networkx.Graph with node attribute ``pos`` and edge attribute ``weight`` (length)."""
         return to_networkx(self.edges_, self.n_units, self.cluster_centers_)
 
-    def topographic_error(self, X) -> float:
+    def topographic_error(self, X: np.ndarray) -> float:
         """Fraction of samples whose nearest and second nearest units are not joined by an edge."""
-        x = np.atleast_2d(np.asarray(X, np.float32))
-        self._check_dim(x)
+        x = self._check_X(X)
         return graph_topographic_error(self.cluster_centers_, self.edges_, x)
 
     # ---------------------------------------------------------- persistence

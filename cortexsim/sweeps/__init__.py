@@ -1,4 +1,4 @@
-"""Parameter sweeps on Ray (issue 3): grids of runs, their order parameters, one table.
+"""Parameter sweeps on Ray: grids of runs, their order parameters, one table.
 
 ``run_sweep(cfg, axes, seeds, out_dir)`` / ``resume_sweep(dir)`` and the
 ``cortexsim sweep`` command (:mod:`cortexsim.sweeps.cli`).  Ray is imported

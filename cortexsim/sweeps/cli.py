@@ -23,9 +23,32 @@ from ..errors import CortexsimError
 from .grid import PARAM_FORM, parse_param
 
 
+#: More runs than this in one sweep is a typo, not a plan (and the grid is built in memory).
+MAX_POINTS = 100_000
+
+
+def _check_options(args: argparse.Namespace) -> None:
+    """Refuse bad option values before a preset is read or Ray is started."""
+    from ..errors import ConfigError
+    from ..validation import check_int, check_number, check_output_folder
+
+    check_int(args.seeds, "--seeds", 1, MAX_POINTS)
+    if args.num_cpus is not None:
+        check_int(args.num_cpus, "--num-cpus", 1, 100_000)
+    check_number(args.gpus_per_task, "--gpus-per-task", 0.0, 1024.0, low_open=True)
+    if args.out is not None:
+        check_output_folder(args.out)
+    for spec in args.param:  # a range's n, before parse_param allocates its values
+        n = spec.partition("=")[2].rsplit(":", 1)[-1].strip() if spec.count(":") == 2 else ""
+        if n.isdigit() and int(n) > MAX_POINTS:
+            raise ConfigError("--param", f"{spec!r}: n must be at most {MAX_POINTS}")
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from ..errors import ConfigError
     from .engine import resume_sweep, run_sweep
 
+    _check_options(args)
     common = dict(address=args.address, num_cpus=args.num_cpus, arch=args.arch,
                   gpus_per_task=args.gpus_per_task, progress=not args.quiet)
     target = Path(args.preset)
@@ -44,6 +67,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
             raise ConfigError("--param", f"give at least one; allowed: {PARAM_FORM}")
         axes = [parse_param(s) for s in args.param]
+        n_points = args.seeds
+        for a in axes:
+            n_points *= len(a.values)
+        if n_points > MAX_POINTS:
+            raise ConfigError("--param", f"the grid has {n_points} runs (with --seeds); at most {MAX_POINTS}")
         out = Path(args.out) if args.out else Path("sweeps") / f"{cfg['experiment']['name']}-{time.strftime('%Y%m%d-%H%M%S')}"
         res = run_sweep(cfg, axes, args.seeds, out, table=args.table, **common)
     n_ok = sum(r.get("status") == "complete" for r in res.rows)
@@ -61,7 +89,7 @@ def register(subparsers) -> None:
 
     s = subparsers.add_parser("sweep", help="run a parameter grid of a preset as Ray tasks (resumable)",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    s.add_argument("preset", help="a TOML preset (e.g. scenes/phase_buckling.toml), or a sweep folder to resume")
+    s.add_argument("preset", help="a built-in preset (e.g. phase_buckling), a TOML file, or a sweep folder to resume")
     s.add_argument("--param", action="append", default=[], metavar="PATH=start:stop:n",
                    help=f"a swept field, repeatable: {PARAM_FORM}")
     s.add_argument("--seeds", type=int, default=1, metavar="K", help="seeds per point: experiment.seed + 0..K-1")

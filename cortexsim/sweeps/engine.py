@@ -6,11 +6,17 @@ Sweep folder layout::
     results.csv       one row per grid point (or results.parquet), rewritten
                       atomically after every finished task
     runs/<key>/       each point's run folder (see cortexsim.runner)
+    .cortexsim.lock   locked while a driver runs the sweep (one at a time)
 
 Resuming (running the same sweep into the same folder again) reruns only the
 points whose row is missing or ``failed``; a point whose run folder is
 complete but has no row (the driver died in between) is only measured.  A
 failed task's row keeps its error text, so a failure is never dropped silently.
+A driver killed hard (SIGKILL) loses only the rows of points finished since the
+table was last written, and those points' runs are complete, so rerunning only
+measures them; points that were running resume from their checkpoints.  A
+write the system refuses (full disk, read-only folder) stops the sweep with one
+line naming the file (:class:`cortexsim.io.OutputError`).
 """
 
 from __future__ import annotations
@@ -18,12 +24,13 @@ from __future__ import annotations
 import importlib
 import os
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 from ..errors import ConfigError
-from ..io import atomic_write_json, versions
+from ..io import OutputError, atomic_write_json, folder_lock, make_dir, remove_stale_temps, versions
 from .cluster import ray_cluster
 from .grid import ParamAxis, SweepPoint, grid_points
 from .table import FORMATS, read_table, table_path, write_table
@@ -52,9 +59,35 @@ def _task_name(fn: Callable) -> str:
     return f"{fn.__module__}:{fn.__qualname__}"
 
 
-def _import_task(name: str) -> TaskFn:
-    mod, _, attr = name.partition(":")
-    return getattr(importlib.import_module(mod), attr)
+def _import_task(name: Any) -> TaskFn:
+    mod, _, attr = name.partition(":") if isinstance(name, str) else ("", "", "")
+    # sweep.json is data: import only the sweep tasks cortexsim ships, never a module a file names
+    if not mod.startswith("cortexsim.") or not attr.isidentifier():
+        raise ConfigError("sweep.json: task", f"must name a cortexsim task (module:function), got {name!r}")
+    try:
+        fn = getattr(importlib.import_module(mod), attr)
+    except (ImportError, AttributeError):
+        raise ConfigError("sweep.json: task", f"no such task: {name!r}") from None
+    if not callable(fn):
+        raise ConfigError("sweep.json: task", f"{name!r} is not a function")
+    return fn
+
+
+def read_manifest(path: Path) -> dict[str, Any]:
+    """A sweep folder's sweep.json, checked: one clear error for a damaged or foreign file."""
+    import json
+
+    try:
+        m = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise ConfigError(str(path), f"is not a readable sweep manifest ({type(exc).__name__}); "
+                                     "start the sweep again in a new folder") from None
+    missing = [k for k in ("base_config", "axes", "seeds", "task", "table") if not isinstance(m, dict) or k not in m]
+    if missing:
+        raise ConfigError(str(path), f"is not a sweep manifest (missing {', '.join(missing)})")
+    if not isinstance(m["base_config"], dict) or not isinstance(m["axes"], list):
+        raise ConfigError(str(path), "is not a sweep manifest (base_config must be a table, axes a list)")
+    return m
 
 
 def _seeds(seeds: int | Sequence[int], base: int) -> list[int]:
@@ -62,7 +95,9 @@ def _seeds(seeds: int | Sequence[int], base: int) -> list[int]:
         if seeds < 1:
             raise ConfigError("--seeds", f"must be an integer >= 1, got {seeds}")
         return [base + i for i in range(seeds)]
-    out = [int(s) for s in seeds]
+    if not isinstance(seeds, (list, tuple)) or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
+        raise ConfigError("--seeds", f"must be an integer >= 1 or a list of integers, got {seeds!r}")
+    out = list(seeds)
     if not out or len(set(out)) != len(out) or min(out) < 0:
         raise ConfigError("--seeds", f"must be distinct integers >= 0, got {list(seeds)}")
     return out
@@ -74,12 +109,11 @@ def _failing_keys(points: Sequence[SweepPoint]) -> set[str]:
     return {pt.key for pt in points if any(p in pt.key for p in pats)}
 
 
-def _write_manifest(sweep_dir: Path, manifest: dict[str, Any]) -> None:
+def write_manifest(sweep_dir: Path, manifest: dict[str, Any]) -> None:
+    """Write sweep.json, or check that the one already there describes the same sweep (resume, not mix)."""
     path = sweep_dir / "sweep.json"
     if path.is_file():
-        import json
-
-        old = json.loads(path.read_text())
+        old = read_manifest(path)
         for k in ("base_config", "axes", "seeds", "task", "table"):
             if old.get(k) != manifest[k]:
                 raise ConfigError("--out", f"{sweep_dir} holds a different sweep ({k} differs); "
@@ -159,56 +193,72 @@ def run_sweep(cfg: dict[str, Any], axes: Sequence[ParamAxis], seeds: int | Seque
         for p in points[::len(seed_list)]:
             with_overrides(cfg, **p.as_overrides())
     sweep_dir = Path(out_dir)
-    sweep_dir.mkdir(parents=True, exist_ok=True)
+    make_dir(sweep_dir)
     manifest = {"base_config": cfg, "axes": [a.to_json() for a in axes], "seeds": seed_list,
                 "task": _task_name(task), "table": table, "versions": versions(),
                 "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
-    _write_manifest(sweep_dir, manifest)
-    tpath = table_path(sweep_dir, table)
-    param_paths = [a.path for a in axes]
+    with _intact_on_refusal(sweep_dir), folder_lock(sweep_dir):  # one driver per sweep folder
+        remove_stale_temps(sweep_dir)  # half-written tables of a driver killed hard
+        write_manifest(sweep_dir, manifest)
+        tpath = table_path(sweep_dir, table)
+        param_paths = [a.path for a in axes]
 
-    rows = {r["key"]: r for r in read_table(tpath)}
-    todo = [p for p in points if rows.get(p.key, {}).get("status") != "complete"]
-    fail_keys = _failing_keys(todo)
-    # keep only rows of this grid, in grid order
-    def ordered() -> list[dict[str, Any]]:
-        return [rows[p.key] for p in points if p.key in rows]
+        rows = {r["key"]: r for r in read_table(tpath)}
+        todo = [p for p in points if rows.get(p.key, {}).get("status") != "complete"]
+        fail_keys = _failing_keys(todo)
+        # keep only rows of this grid, in grid order
+        def ordered() -> list[dict[str, Any]]:
+            return [rows[p.key] for p in points if p.key in rows]
 
-    failed: list[dict[str, Any]] = []
-    if todo:
-        with ray_cluster(address, num_cpus=num_cpus) as resources:
-            import ray
+        failed: list[dict[str, Any]] = []
+        if todo:
+            with ray_cluster(address, num_cpus=num_cpus) as resources:
+                import ray
 
-            use_arch, num_gpus = _resources(cfg, arch, resources, gpus_per_task)
-            remote = ray.remote(guarded).options(num_cpus=1, num_gpus=num_gpus, max_retries=1)
-            refs = {}
-            for p in todo:
-                opts = {**(task_options or {}), "arch": use_arch, "fail": p.key in fail_keys}
-                ref = remote.remote(task, cfg, p.as_overrides(), str(sweep_dir / "runs" / p.folder), opts)
-                refs[ref] = p
-            with _Progress(progress, len(points), len(points) - len(todo)) as bar:
-                pending = list(refs)
-                while pending:
-                    ready, pending = ray.wait(pending, num_returns=1)
-                    p = refs[ready[0]]
-                    base = {"key": p.key, **dict(p.overrides), "seed": p.seed,
-                            "run_dir": str(Path("runs") / p.folder)}
-                    try:
-                        out = ray.get(ready[0])
-                    except Exception as exc:  # the worker died or Ray failed: still a row
-                        out = {"error": _error_text(exc), "traceback": ""}
-                    if "row" in out:
-                        row = {**base, "status": "complete", "error": "", **out["row"]}
-                    else:
-                        row = {**base, "status": "failed", "error": out["error"]}
-                        failed.append(row)
-                        _log_failure(sweep_dir, p, out)
-                    rows[p.key] = row
-                    write_table(tpath, ordered(), param_paths)
-                    bar.advance(len(failed))
-    else:
-        write_table(tpath, ordered(), param_paths)
+                use_arch, num_gpus = _resources(cfg, arch, resources, gpus_per_task)
+                remote = ray.remote(guarded).options(num_cpus=1, num_gpus=num_gpus, max_retries=1)
+                refs = {}
+                for p in todo:
+                    opts = {**(task_options or {}), "arch": use_arch, "fail": p.key in fail_keys}
+                    ref = remote.remote(task, cfg, p.as_overrides(), str(sweep_dir / "runs" / p.folder), opts)
+                    refs[ref] = p
+                with _Progress(progress, len(points), len(points) - len(todo)) as bar:
+                    pending = list(refs)
+                    while pending:
+                        ready, pending = ray.wait(pending, num_returns=1)
+                        p = refs[ready[0]]
+                        base = {"key": p.key, **dict(p.overrides), "seed": p.seed,
+                                "run_dir": str(Path("runs") / p.folder)}
+                        try:
+                            out = ray.get(ready[0])
+                        except Exception as exc:  # the worker died or Ray failed: still a row
+                            out = {"error": _error_text(exc), "traceback": ""}
+                        if "row" in out:
+                            row = {**base, "status": "complete", "error": "", **out["row"]}
+                        else:
+                            row = {**base, "status": "failed", "error": out["error"]}
+                            failed.append(row)
+                            _log_failure(sweep_dir, p, out)
+                        rows[p.key] = row
+                        write_table(tpath, ordered(), param_paths)
+                        bar.advance(len(failed))
+        else:
+            write_table(tpath, ordered(), param_paths)
     return SweepResult(sweep_dir, tpath, ordered(), len(todo), failed)
+
+
+@contextmanager
+def _intact_on_refusal(sweep_dir: Path) -> Iterator[None]:
+    """Turn a refused write into one line that says what is kept and how to continue."""
+    try:
+        yield
+    except OutputError as exc:
+        if (sweep_dir / "sweep.json").is_file():
+            note = ("the table as last written and every finished run are intact; once the folder can be "
+                    f"written, continue with: cortexsim sweep {sweep_dir}")
+        else:
+            note = "nothing was run yet"
+        raise exc.noted(note) from exc
 
 
 def _error_text(exc: BaseException) -> str:
@@ -233,8 +283,11 @@ def resume_sweep(sweep_dir: str | Path, **kwargs: Any) -> SweepResult:
     mpath = sweep_dir / "sweep.json"
     if not mpath.is_file():
         raise ConfigError(str(sweep_dir), "is not a sweep folder (no sweep.json)")
-    m = json.loads(mpath.read_text())
+    m = read_manifest(mpath)
     kwargs.setdefault("task", _import_task(m["task"]))
     kwargs.setdefault("table", m["table"])
-    return run_sweep(m["base_config"], [ParamAxis.from_json(a) for a in m["axes"]], m["seeds"], sweep_dir,
-                     **kwargs)
+    try:
+        axes = [ParamAxis.from_json(a) for a in m["axes"]]
+    except (TypeError, ValueError, KeyError) as exc:
+        raise ConfigError(f"{mpath}: axes", f"cannot be read ({type(exc).__name__}: {exc})") from None
+    return run_sweep(m["base_config"], axes, m["seeds"], sweep_dir, **kwargs)

@@ -116,24 +116,24 @@ def segments(protocol: Sequence[Segment], L: int = 32, every: int = 2000, seed: 
         w[..., 4] = 0.01 * np.random.default_rng([seed, 5]).standard_normal((L, L))
     else:
         w = np.array(weights, np.float32)
-    m.weights = w
+    m.weights_ = w
     rec: dict[str, list] = {k: [] for k in ("steps", "segment", "s", "sigma", "rms", "folds", "z")}
     ends: list[np.ndarray] = []
     for j, seg in enumerate(protocol):
         src = CorticalFeatures(extent=(L, L), q=0.0, z=float(seg.s), z_mode=z_mode)
-        m.sigma_schedule = _Shifted(seg.sigma, seg.steps, m.t_, "sigma")
-        m.epsilon_schedule = _Shifted(seg.epsilon, seg.steps, m.t_, "epsilon")
+        m.sigma_schedule_ = _Shifted(seg.sigma, seg.steps, m.t_, "sigma")
+        m.epsilon_schedule_ = _Shifted(seg.epsilon, seg.steps, m.t_, "epsilon")
         for _ in range(max(1, seg.steps // every)):
             m.train_steps(src, every)
-            wt = m.weights
+            wt = m.weights_
             rec["steps"].append(m.t_)
             rec["segment"].append(j)
             rec["s"].append(float(seg.s))
-            rec["sigma"].append(m.sigma_schedule(m.t_ - 1))
+            rec["sigma"].append(m.sigma_schedule_(m.t_ - 1))
             rec["rms"].append(op.columnar_rms(wt[..., 4]))
             rec["folds"].append(op.fold_count(wt, periods=(float(L), float(L)), min_size=2))
             rec["z"].append(wt[..., 4].copy())
-        ends.append(m.weights)
+        ends.append(m.weights_)
     return Trace(*(np.asarray(rec[k]) for k in ("steps", "segment", "s", "sigma", "rms", "folds", "z")), ends)
 
 
@@ -212,7 +212,7 @@ def hysteresis(s_values: Sequence[float], steps_each: int, sigma_h: float = 2.0,
     m, _ = _model(L, sigma_h, epsilon, float(s_values[0]), seed, arch, z_mode)
     w = _flat_sheet(L)
     w[..., 4] = 0.01 * np.random.default_rng([seed, 5]).standard_normal((L, L))
-    m.weights = w
+    m.weights_ = w
     rec: dict[str, list] = {"steps": [], "s": [], "rms": [], "folds": []}
     ends: list[np.ndarray] = []
     t = 0
@@ -221,12 +221,12 @@ def hysteresis(s_values: Sequence[float], steps_each: int, sigma_h: float = 2.0,
         for _ in range(max(1, steps_each // every)):
             m.train_steps(src, every)
             t += every
-            wt = m.weights
+            wt = m.weights_
             rec["steps"].append(t)
             rec["s"].append(float(s))
             rec["rms"].append(op.columnar_rms(wt[..., 4]))
             rec["folds"].append(op.fold_count(wt, periods=(float(L), float(L)), min_size=2))
-        ends.append(m.weights)
+        ends.append(m.weights_)
     return Hysteresis(*(np.asarray(rec[k]) for k in ("steps", "s", "rms", "folds")), ends)
 
 
@@ -278,12 +278,12 @@ def growth_rate(p: float, case: str = "binary", sigma_h: float = 2.0, epsilon: f
     phase = 2 * np.pi * (n[1] * (cols + 0.5) + n[0] * (rows + 0.5)) / L
     w = _flat_sheet(L)
     w[..., comp] = amplitude * np.cos(phase)
-    m.weights = w
+    m.weights_ = w
     m.t_ = 0
     ts, amps = [0], [amplitude]
     for _ in range(steps // every):
         m.train_steps(src, every)
-        c = m.weights[..., comp].astype(np.float64)
+        c = m.weights_[..., comp].astype(np.float64)
         ts.append(m.t_)
         amps.append(float(2 * abs(np.sum(c * np.exp(-1j * phase))) / (L * L)))
     t, a = np.asarray(ts, float), np.asarray(amps)

@@ -16,12 +16,14 @@ variable ``CORTEXSIM_SWEEP_FAIL`` (read by the driver, so it works on any cluste
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 from typing import Any, Callable
 
 TaskFn = Callable[[dict, dict, str, dict], dict]
 FAIL_ENV = "CORTEXSIM_SWEEP_FAIL"
+# How long a task waits for another process still writing its run folder: a
+# worker of a sweep whose driver was killed goes on for a few seconds.
+LOCK_WAIT_S = 120.0
 
 
 class InjectedFailure(RuntimeError):
@@ -71,12 +73,13 @@ def run_preset_point(base_cfg: dict[str, Any], overrides: dict[str, Any], run_di
     """Run the preset with ``overrides`` into ``run_dir`` and return its order parameters.
 
     A complete run folder (the driver died after the task finished) is only
-    measured; an unfinished one with a checkpoint is resumed; one without is
-    started afresh.  ``options``: ``arch`` (overrides experiment.arch),
+    measured; an unfinished one is resumed from its checkpoint (from the start
+    without one).  ``options``: ``arch`` (overrides experiment.arch),
     ``late_fraction`` (of training averaged over), ``fail`` (test hook).
     """
     if options.get("fail"):
         raise InjectedFailure(f"{FAIL_ENV} asked this point to fail")
+    from ..io import folder_lock, remove_stale_temps
     from ..presets import with_overrides
     from ..runner import resume_run, start_run
     from .measure import measure_run
@@ -86,12 +89,12 @@ def run_preset_point(base_cfg: dict[str, Any], overrides: dict[str, Any], run_di
         changes["experiment.arch"] = options["arch"]
     cfg = with_overrides(base_cfg, **changes)
     rd = Path(run_dir)
-    status = run_status(rd)
-    if status != "complete":
-        if status is not None and (rd / "checkpoint.npz").is_file():
-            resume_run(rd, progress=False, arch=options.get("arch"))
-        else:
-            if rd.exists():
-                shutil.rmtree(rd)  # an unfinished start with nothing to keep
-            start_run(cfg, rd, progress=False)
+    # the status is read under the lock: an orphaned worker may finish this run meanwhile
+    with folder_lock(rd, LOCK_WAIT_S):
+        if run_status(rd) != "complete":
+            if (rd / "config.toml").is_file():
+                resume_run(rd, progress=False, arch=options.get("arch"))
+            else:  # killed before its config was written: nothing to keep but temporaries
+                remove_stale_temps(rd)
+                start_run(cfg, rd, progress=False)
     return measure_run(rd, options.get("late_fraction", 0.5))

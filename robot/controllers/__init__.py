@@ -1,11 +1,11 @@
-"""Visuo-motor controllers of the SoftArm (seed section "Visuo-Motor Control in Robotics").
+"""Visuo-motor controllers of the SoftArm (Schulten & Zeller, section "Visuo-Motor Control in Robotics").
 
 ``trn``: topology representing network with per-unit Jacobians (eqs. [2]-[3]);
 ``kohonen``: the Kohonen sensory-motor map (eqs. [4]-[10]); ``dls``: the
 model-based baseline.  :func:`build_controller` makes one from a controller
-preset (:mod:`robot.controllers.settings`); :mod:`robot.controllers.store`
-saves and reloads them, :mod:`robot.controllers.training` and
-:mod:`robot.controllers.evaluation` train and measure them.
+preset (:mod:`cortexsim.robot.controllers.settings`); :mod:`cortexsim.robot.controllers.store`
+saves and reloads them, :mod:`cortexsim.robot.controllers.training` and
+:mod:`cortexsim.robot.controllers.evaluation` train and measure them.
 """
 
 from __future__ import annotations

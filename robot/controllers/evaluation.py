@@ -1,7 +1,7 @@
 """Positioning error of a controller on a seeded set of targets across the workspace.
 
 Pixel error: the mean over the two cameras of the image distance between the
-detected gripper and the target (the quantity of the seed's Fig. 11).
+detected gripper and the target (the quantity of Schulten & Zeller's Fig. 11).
 Millimetres: the ground-truth distance between the gripper's marker centre
 and the target point (evaluation only).  The arm starts each movement where
 the previous one ended, so hysteresis acts as on the real system.
@@ -28,6 +28,7 @@ def evaluate_controller(controller, plant: ArmPlant, targets, **reach_options: A
 
 
 def summarize(px: np.ndarray, mm: np.ndarray, corrections: np.ndarray, workspace_mm: float) -> dict[str, Any]:
+    """Mean, median and 90th percentile of the pixel (seen targets) and millimetre errors, and the lists."""
     seen = px[np.isfinite(px)]
     stat = (lambda f, a: float(f(a)) if a.size else float("nan"))
     return {
@@ -38,6 +39,7 @@ def summarize(px: np.ndarray, mm: np.ndarray, corrections: np.ndarray, workspace
         "p90_mm": stat(lambda a: np.percentile(a, 90), mm),
         "mean_corrections": stat(np.mean, corrections),
         "workspace_mm": float(workspace_mm),
-        "mean_percent_of_workspace": float(100.0 * np.mean(mm) / workspace_mm),
+        # one target spans no workspace: no percentage of it
+        "mean_percent_of_workspace": float(100.0 * np.mean(mm) / workspace_mm) if workspace_mm > 0 else float("nan"),
         "errors_px": px.tolist(), "errors_mm": mm.tolist(),
     }

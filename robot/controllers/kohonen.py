@@ -1,4 +1,5 @@
-"""The biologically inspired Kohonen control of the SoftArm (seed eqs. [4]-[10]; Coiton et al. 1991).
+"""The biologically inspired Kohonen control of the SoftArm (Schulten & Zeller eqs. [4]-[10];
+Coiton et al. 1991).
 
 A sensory layer S (a Kohonen sheet) receives U = [r, Theta]: the exteroceptive
 input r = [x1, x2, x3, x4] (eq. [4], the camera coordinates, normalised by the
@@ -18,19 +19,20 @@ of the target, the same neuron wins twice in a row, or ten iterations pass.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
 from cortexsim import SOM
 
-from .base import Reach
-from .plant import ArmPlant
+from .base import Policy, Reach, ReachSteps, run_reach
+from .plant import ArmPlant, Observation
 
 CAMERA_DIM = 4
 
 
-class KohonenController:
+class KohonenController(Policy):
     """Sensory-motor Kohonen map: winner on [r, Theta], motor output V_s."""
 
     kind = "kohonen"
@@ -43,14 +45,14 @@ class KohonenController:
         self.image_size = np.array(image_size * 2, np.float64)  # (W, H, W, H)
         self.box = np.asarray(pressure_box, np.float64)
         self.n_match = CAMERA_DIM + len(self.joint_range)
-        self.som = SOM(tuple(c["shape"]), self.n_match + n_outputs, topology="plane", sigma=c["sigma"],
-                       epsilon=c["epsilon"], n_steps=c["n_steps"], random_state=seed, n_match=self.n_match)
         rng = np.random.default_rng([seed, 4])
-        # Random initial weights over the normalised ranges (the seed: "all components of
+        # Random initial weights over the normalised ranges (Schulten & Zeller: "all components of
         # V are assigned random values"); the visual part scaled by visual_weight.
-        w = rng.uniform(0.0, 1.0, (self.som.n_units, self.n_match + n_outputs))
+        w = rng.uniform(0.0, 1.0, (c["shape"][0] * c["shape"][1], self.n_match + n_outputs))
         w[:, :CAMERA_DIM] *= c["visual_weight"]
-        self.som.set_state({"weights": w, "t": 0, "seed": seed, "periods": np.zeros(w.shape[1])})
+        self.som = SOM(tuple(c["shape"]), self.n_match + n_outputs, topology="plane", sigma=c["sigma"],
+                       epsilon=c["epsilon"], n_steps=c["n_steps"], init=w, random_state=seed,
+                       n_match=self.n_match).initialize()
 
     # ------------------------------------------------------------ encoding
     def sensory(self, pixels: np.ndarray, joints: np.ndarray) -> np.ndarray:
@@ -67,23 +69,33 @@ class KohonenController:
 
     def motor_vector(self, j: int) -> np.ndarray:
         """V_j (eq. [6]) as pressure differences (bar)."""
-        w = self.som.weights.reshape(self.som.n_units, -1)
+        w = self.som.weights_.reshape(self.som.n_units, -1)
         return self._motor_to_pressure(w[j, self.n_match:])
 
     # ------------------------------------------------------------- movement
     def reach(self, plant: ArmPlant, target_px: np.ndarray, target_position: np.ndarray | None = None,
               n_corrections: int | None = None) -> Reach:
+        """Goal-directed movement to the target seen at ``target_px`` (``target_position`` unused:
+        the map sees only pixels and encoders); ``n_corrections`` overrides the preset's."""
+        return run_reach(self.reach_steps(target_px, plant.observe().joints, n_corrections), plant.move)
+
+    def policy_steps(self, target_px: np.ndarray, start: Observation, info: Mapping[str, Any]) -> ReachSteps:
+        """The reach loop for :meth:`act` from the encoders of ``start`` (``policy_options``:
+        ``n_corrections``)."""
+        return self.reach_steps(target_px, start.joints, **self.policy_options)
+
+    def reach_steps(self, target_px: np.ndarray, joints: np.ndarray, n_corrections: int | None = None) -> ReachSteps:
+        """:meth:`reach` as a generator of commands, from the encoder angles ``joints``."""
         c = self.settings["controller"]
         n_iter = 1 + (c["n_corrections"] if n_corrections is None else n_corrections)
         u = np.asarray(target_px, np.float64)
-        joints = plant.observe().joints
         out, previous = Reach(), -1
         for _ in range(n_iter):
             s = int(self.som.predict(self.sensory(u, joints)[None, :])[0])
             if s == previous:   # the same neuron twice: the iteration has converged
                 break
             previous = s
-            sent, obs = plant.move(self.motor_vector(s))
+            sent, obs = yield self.motor_vector(s)
             err = out.record(sent, obs, u)
             joints = obs.joints
             if err <= c["tolerance_px"]:
@@ -103,14 +115,17 @@ class KohonenController:
 
     # ---------------------------------------------------------- persistence
     def get_state(self) -> dict[str, np.ndarray]:
+        """The sheet's weights, step count, random seed and periods (arrays)."""
         st = self.som.get_state()
         return {"weights": np.asarray(st["weights"]), "t": np.asarray(st["t"]), "seed": np.asarray(st["seed"]),
                 "periods": np.asarray(st["periods"])}
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
+        """Load the arrays of :meth:`get_state`."""
         self.som.set_state({"weights": state["weights"], "t": int(state["t"]), "seed": int(state["seed"]),
                             "periods": state["periods"]})
 
     @property
     def steps(self) -> int:
+        """Learning steps (exploration trials) taken."""
         return int(self.som.t_)

@@ -15,10 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from cortexsim.config import Field, load_toml, positive, validate
+from cortexsim.config import Field, file_name, load_toml, positive, resolve_preset, validate
 from cortexsim.errors import ConfigError
+from cortexsim.memory import check_map_memory
 
-from ..scene import SCENES_DIR, load_preset
+from ..scene import DOF_NAMES, SCENES_DIR, beside_or_shipped, load_preset
 
 KINDS = ("trn", "kohonen", "dls")
 
@@ -75,7 +76,8 @@ CONTROLLER_SCHEMAS: dict[str, dict[str, Field]] = {
         "shape": Field(list, item_kind=int, length=2, check=lambda v: min(v) >= 2, describe="[H, W], >= 2"),
         "n_steps": Field(int, default=3000, check=positive, describe="> 0"),
         "sigma": _pair(), "epsilon": _rate(),
-        "visual_weight": Field(float, default=1.0, check=positive, describe="> 0",
+        # bounded: the map matches in float32, where squared distances of larger vectors overflow
+        "visual_weight": Field(float, default=1.0, check=lambda x: 0 < x <= 1e6, describe="in (0, 1e6]",
                                doc="scale of r against Theta in the sensory vector U = [r, Theta]"),
     },
     "dls": {
@@ -88,7 +90,8 @@ CONTROLLER_SCHEMAS: dict[str, dict[str, Field]] = {
 
 SCHEMA = {
     "arm": {
-        "preset": Field(str, default="softarm_3dof.toml", doc="SoftArm preset, relative to this file"),
+        "preset": Field(str, default="softarm_3dof.toml", check=file_name, describe="a file name",
+                        doc="SoftArm preset, relative to this file (else a shipped preset of that name)"),
         "hysteresis": Field(bool, default=True),
         "drift": Field(bool, default=True),
         "creep": Field(bool, default=True),
@@ -104,7 +107,8 @@ SCHEMA = {
         "pressure_high": Field(list, item_kind=float, length=(1, 5), doc="per driven DoF (bar)"),
         "command_margin": Field(float, default=1.0, check=lambda x: x >= 0, describe=">= 0 bar",
                                 doc="commands may exceed the target box by this much (hysteresis, drift)"),
-        "settle_time": Field(float, default=2.5, check=positive, describe="> 0 s"),
+        # each movement simulates up to this long: bounded so a typo cannot stall training
+        "settle_time": Field(float, default=2.5, check=lambda x: 0 < x <= 60, describe="in (0, 60] s"),
         "settle_tolerance": Field(float, default=2e-3, check=positive, describe="> 0 m/s"),
     },
 }
@@ -115,30 +119,54 @@ def load_settings(path: str | Path | dict[str, Any]) -> dict[str, Any]:
     if isinstance(path, dict):
         raw, base = path, SCENES_DIR
     else:
-        raw, base = load_toml(path), Path(path).resolve().parent
+        path = resolve_preset(path)
+        raw, base = load_toml(path), path.resolve().parent
     raw = dict(raw)
-    ctrl = dict(raw.pop("controller", {}))
+    ctrl = raw.pop("controller", {})
+    if not isinstance(ctrl, dict):
+        raise ConfigError("controller", f"must be a table, got {ctrl!r}")
     kind = ctrl.get("kind")
     if kind not in KINDS:
         raise ConfigError("controller.kind", f"must be one of {', '.join(KINDS)}, got {kind!r}")
     out = validate(raw, SCHEMA)
     out["controller"] = validate(ctrl, CONTROLLER_SCHEMAS[kind], "controller")
-    arm = load_preset((base / out["arm"]["preset"]).resolve())
+    name = out["arm"]["preset"]
+    arm_path = beside_or_shipped(base, name, "arm.preset")
+    try:
+        arm = load_preset(arm_path)
+    except ConfigError as err:  # an error inside the arm's preset: say which file it is in
+        raise ConfigError("arm.preset", f"{name!r}: {err}") from None
     arm["hysteresis"]["enabled"] = out["arm"]["hysteresis"]
     arm["drift"]["enabled"] = out["arm"]["drift"]
     arm["pressure_dynamics"]["creep"] = out["arm"]["creep"]
     arm["drift"]["aging_rate"] = out["arm"]["aging_rate"]
     arm["drift"]["aging_spread"] = out["arm"]["aging_spread"]
-    w = out["workspace"]
-    n = len(arm["control"]["driven"])
-    if len(w["pressure_low"]) != n or len(w["pressure_high"]) != n:
-        raise ConfigError("workspace.pressure_low", f"need {n} values (one per driven DoF of the arm)")
-    lo, hi = arm["control"]["pressure_range"]
-    span = hi - lo
-    if any(not -span <= a < b <= span for a, b in zip(w["pressure_low"], w["pressure_high"])):
-        raise ConfigError("workspace.pressure_high", f"each low < high within [-{span:g}, {span:g}] bar")
+    _check_workspace(out["workspace"], arm)
+    if kind == "kohonen":
+        h, w = out["controller"]["shape"]
+        # sensory vector: 4 camera coordinates, the joint angles and the commands (at most 14)
+        check_map_memory("controller.shape", f"{h} x {w} units", h * w, 4 + 2 * len(DOF_NAMES))
     out["arm_preset"] = arm
     return out
+
+
+def _check_workspace(w: dict[str, Any], arm: dict[str, Any]) -> None:
+    """The target box against the arm: one entry per driven DoF, low < high, within the valves' span."""
+    n = len(arm["control"]["driven"])
+    lo, hi = arm["control"]["pressure_range"]
+    span = hi - lo
+    for key in ("pressure_low", "pressure_high"):
+        if len(w[key]) != n:
+            raise ConfigError(f"workspace.{key}", f"need {n} values (one per driven DoF of the arm), "
+                                                  f"got {len(w[key])}")
+        for i, v in enumerate(w[key]):
+            if not -span <= v <= span:
+                raise ConfigError(f"workspace.{key}[{i}]", f"must be within [-{span:g}, {span:g}] bar "
+                                                           f"(the arm's pressure range), got {v:g}")
+    for i, (a, b) in enumerate(zip(w["pressure_low"], w["pressure_high"])):
+        if not a < b:
+            raise ConfigError(f"workspace.pressure_high[{i}]",
+                              f"must exceed workspace.pressure_low[{i}] ({a:g}), got {b:g}")
 
 
 def pressure_box(settings: dict[str, Any]) -> np.ndarray:

@@ -1,9 +1,9 @@
 """Controller files (``.npz``): the learned state plus what made it (kind, preset, seed, versions).
 
 A file may also hold the *world* the controller was trained in
-(:meth:`robot.arm.SoftArm.get_state` of its arm, arrays ``world_*``): a
+(:meth:`cortexsim.robot.arm.SoftArm.get_state` of its arm, arrays ``world_*``): a
 training checkpoint carries it so that a resumed run continues on the same arm
-state, bit for bit (:mod:`robot.controllers.training`).
+state, bit for bit (:mod:`cortexsim.robot.controllers.training`).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ def save_state(path: str | Path, kind: str, state: dict[str, Any], steps: int, s
     """Write a controller state (from ``get_state``) atomically, with its provenance.
 
     ``extra`` goes into the metadata (e.g. training progress); ``world`` (the arm's
-    :meth:`~robot.arm.SoftArm.get_state`) is stored beside the controller's arrays.
+    :meth:`~cortexsim.robot.arm.SoftArm.get_state`) is stored beside the controller's arrays.
     """
     meta = {"format": FORMAT, "kind": kind, "settings": settings, "seed": int(seed),
             "steps": int(steps), "versions": versions(), "has_world": world is not None, **(extra or {})}
@@ -42,21 +42,30 @@ def save_controller(path: str | Path, controller, settings: dict[str, Any], seed
                       extra, world)
 
 
-def _read(p: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+def read_controller_file(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """(arrays, meta) of a controller file, or one clear error saying what the file is instead."""
+    p = Path(path)
+    if p.is_dir():
+        raise CortexsimError(f"{p} is a folder, not a controller file (a run folder holds controller.npz)")
     if not p.is_file():
         raise CortexsimError(f"controller file not found: {p}")
     try:
         arrays, meta = load_npz(p)
-    except (OSError, ValueError) as exc:
-        raise CortexsimError(f"{p} is not a controller file: {exc}") from None
+    except Exception as exc:  # zipfile, pickle and JSON errors alike: the file is not ours
+        raise CortexsimError(f"{p} is not a controller file (not a readable .npz: {type(exc).__name__})") from None
     if meta.get("format") != FORMAT:
-        raise CortexsimError(f"{p} is not a controller file (format {meta.get('format')!r})")
+        if "weights" in arrays:
+            what = "a map's weights (from `cortexsim run`)"
+        else:
+            what = f"format {meta.get('format')!r}"
+        raise CortexsimError(f"{p} is {what}, not a controller file: give the controller.npz "
+                             "written by `cortexsim robot train`")
     return arrays, meta
 
 
 def load_world(path: str | Path) -> dict[str, np.ndarray] | None:
     """The arm state stored with a controller file, or None (files without one, e.g. older checkpoints)."""
-    arrays, _ = _read(Path(path))
+    arrays, _ = read_controller_file(Path(path))
     world = {k[len(_WORLD):]: v for k, v in arrays.items() if k.startswith(_WORLD)}
     return world or None
 
@@ -64,7 +73,7 @@ def load_world(path: str | Path) -> dict[str, np.ndarray] | None:
 def load_controller(path: str | Path, plant=None, generator=None):
     """(controller, meta) from a file written by :func:`save_controller`.
 
-    ``plant`` (an :class:`~robot.controllers.plant.ArmPlant`) is built from the
+    ``plant`` (an :class:`~cortexsim.robot.controllers.plant.ArmPlant`) is built from the
     file's settings when not given; the returned controller predicts exactly
     what the saved one did.  The stored world, if any, is not applied here
     (:func:`load_world`).
@@ -72,7 +81,7 @@ def load_controller(path: str | Path, plant=None, generator=None):
     from . import make_plant
 
     p = Path(path)
-    arrays, meta = _read(p)
+    arrays, meta = read_controller_file(p)
     settings, seed = meta["settings"], int(meta["seed"])
     own_plant = plant is None
     plant = make_plant(settings, seed) if own_plant else plant

@@ -7,12 +7,15 @@ of trial ``k`` depend only on the seed and ``k``), and a checkpoint holds the
 whole world besides the controller: the arm's physical state (MuJoCo's
 integration state -- joint angles and velocities, valve lag and creep --, the
 hysteresis sliders, the drift's gains and random generator; see
-:meth:`robot.arm.SoftArm.get_state`) and the plant's movement count.  So a run
+:meth:`cortexsim.robot.arm.SoftArm.get_state`) and the plant's movement count.  So a run
 interrupted and resumed gives the same controller, bit for bit, as one that
 ran through (same seed and backend).  What is written is always the state at
 the end of the last *completed* trial, also on Ctrl-C in the middle of a trial
 (that trial is redone on resume).  A checkpoint without a world (written
-before this format) resumes on a freshly reset arm.
+before this format) resumes on a freshly reset arm.  A hard kill (SIGKILL)
+loses the trials since the last checkpoint and nothing else; a write the
+system refuses (full disk, read-only folder) stops training with one line
+naming the file and the trial of the checkpoint still intact.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from typing import Any, Callable
 import numpy as np
 
 from cortexsim.errors import CortexsimError
-from cortexsim.io import load_npz
+from cortexsim.io import OutputError, folder_lock, load_npz, remove_stale_temps
 
 from . import build_controller, make_plant, make_targets
 from .store import load_controller, load_world, save_state
@@ -39,21 +42,44 @@ def trial_rngs(seed: int, k: int) -> tuple[np.random.Generator, np.random.Genera
     return np.random.default_rng([seed, 11, k]), np.random.default_rng([seed, 12, k])
 
 
+def checkpoint_note(out: Path) -> str:
+    """What a refused write leaves behind, read back from disk so that the claim is checked."""
+    try:
+        _, meta = load_npz(out / CHECKPOINT)
+        kept = f"the last checkpoint (trial {int(meta['trials_done'])}) is intact"
+    except Exception:  # missing or unreadable alike: there is nothing to promise
+        return "no checkpoint was written yet; train again once the folder can be written"
+    return f"{kept}; once the folder can be written, continue with: cortexsim robot train --resume {out}"
+
+
 def train(settings: dict[str, Any] | None, steps: int | None, seed: int, out_dir: str | Path,
           checkpoint_every: int = 50, resume: bool = False, progress: Progress | None = None) -> Path:
-    """Train (or resume) a controller for ``steps`` trials in total; returns the final file's path."""
+    """Train (or resume) a controller for ``steps`` trials in total; returns the final file's path.
+
+    Refuses (:class:`cortexsim.io.FolderBusy`) while another process trains in ``out_dir``.
+    """
     out = Path(out_dir)
+    if resume and not (out / CHECKPOINT).is_file():
+        raise CortexsimError(f"--resume: no {CHECKPOINT} in {out}")
+    try:
+        with folder_lock(out):
+            return _train(settings, steps, seed, out, checkpoint_every, resume, progress)
+    except OutputError as exc:
+        raise exc.noted(checkpoint_note(out)) from exc
+
+
+def _train(settings: dict[str, Any] | None, steps: int | None, seed: int, out: Path, checkpoint_every: int,
+           resume: bool, progress: Progress | None) -> Path:
     ckpt = out / CHECKPOINT
     log: list[float] = []
     world = None
     if resume:
-        if not ckpt.is_file():
-            raise CortexsimError(f"--resume: no {CHECKPOINT} in {out}")
         _, meta = load_npz(ckpt)
         settings, seed = meta["settings"], int(meta["seed"])
         steps = int(meta["total_steps"]) if steps is None else steps
         done, log = int(meta["trials_done"]), list(meta.get("trial_errors_px", []))
         world = load_world(ckpt)
+        remove_stale_temps(out)  # half-written files of a hard kill
     else:
         if settings is None or steps is None:
             raise CortexsimError("train: a controller preset and --steps are needed (or --resume DIR)")

@@ -1,6 +1,6 @@
 """Visuo-motor control with a topology representing network and per-unit Jacobians.
 
-Seed eqs. [2]-[3] (Martinetz, Ritter & Schulten 1990; Hesselroth et al. 1994).
+Schulten & Zeller, eqs. [2]-[3] (Martinetz, Ritter & Schulten 1990; Hesselroth et al. 1994).
 A neural gas of N units over the 4-D camera space of targets holds per unit
 ``s`` a pressure vector ``theta_s`` and a Jacobian ``A_s = d theta / d v``
 (:class:`cortexsim.models.local_linear.LocalLinearMap`).  A movement to the
@@ -17,6 +17,7 @@ observed pair ``(v_1, theta_1)`` and displacement ``(v_1 - v_0, theta_1 - theta_
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -24,8 +25,8 @@ import numpy as np
 from cortexsim.models.local_linear import LocalLinearMap
 from cortexsim.schedules import ExponentialSchedule
 
-from .base import Reach
-from .plant import ArmPlant
+from .base import Policy, Reach, ReachSteps, run_reach
+from .plant import ArmPlant, Observation
 
 CAMERA_DIM = 4
 # Corrective movements per learning trial; each displacement is one Jacobian update.
@@ -39,7 +40,7 @@ RETURN_MARGIN_PX = 0.5  # a reach that ended this much worse than its best retur
 OVERSHOOT_PX = 0.0  # an increase above this counts as an overshoot
 
 
-class TRNController:
+class TRNController(Policy):
     """Pressure differences from camera coordinates: neural gas + local Jacobians."""
 
     kind = "trn"
@@ -73,7 +74,17 @@ class TRNController:
         (pressure, pixels) pair update the map as in :meth:`train_trial` (no noise added),
         with the fixed cooperation range ``continued_coop_range``: a drift shifts the
         whole map alike, and a unit learning alone would win too rarely to follow it.
+        ``target_position`` is unused (the map sees only pixels).
         """
+        return run_reach(self.reach_steps(target_px, n_corrections, n_average, learn), plant.move)
+
+    def policy_steps(self, target_px: np.ndarray, start: Observation, info: Mapping[str, Any]) -> ReachSteps:
+        """The reach loop for :meth:`act` (``policy_options``: ``n_corrections``, ``n_average``, ``learn``)."""
+        return self.reach_steps(target_px, **self.policy_options)
+
+    def reach_steps(self, target_px: np.ndarray, n_corrections: int | None = None, n_average: int | None = None,
+                    learn: bool = False) -> ReachSteps:
+        """:meth:`reach` as a generator of commands (:data:`~cortexsim.robot.controllers.base.ReachSteps`)."""
         c = self.settings["controller"]
         n_corr = c["n_corrections"] if n_corrections is None else n_corrections
         k = self.n_average if n_average is None else n_average
@@ -81,18 +92,18 @@ class TRNController:
         backtrack = c.get("backtrack", False)
         u = np.asarray(target_px, np.float64)
         jac = self.map.local_jacobian(u, k)
-        coarse = self.map.predict(u, k) + self.bias
-        theta, obs = plant.move(coarse)
+        coarse = self.map.predict(u[None, :], k)[0] + self.bias
+        theta, obs = yield coarse
         if not obs.visible:
             # Lost by a camera (the linear extrapolation left the field of view): fall back
             # to the nearest units' stored pressures, without extrapolation.
-            theta, obs = plant.move(self.map.theta[self.map.nearest(u, k)].mean(axis=0) + self.bias)
+            theta, obs = yield self.map.theta_[self.map.nearest(u, k)].mean(axis=0) + self.bias
         out = Reach()
         err = out.record(theta, obs, u)
         for _ in range(n_corr):
             if not obs.visible or err <= c["tolerance_px"]:
                 break
-            new_theta, new_obs = plant.move(theta + gain * (jac @ (u - obs.pixels)))
+            new_theta, new_obs = yield theta + gain * (jac @ (u - obs.pixels))
             prev_err, err = err, out.record(new_theta, new_obs, u)
             if backtrack and err > prev_err + OVERSHOOT_PX:
                 # The step overshot or went the wrong way (a poor local Jacobian): halve the gain.
@@ -112,7 +123,7 @@ class TRNController:
             if err > out.errors_px[best] + RETURN_MARGIN_PX:
                 # Corrections made it worse: go back to the best command seen (hysteresis
                 # makes the return approximate).
-                theta, obs = plant.move(out.commands[best])
+                theta, obs = yield out.commands[best]
                 err = out.record(theta, obs, u)
         if learn:
             shared = c.get("shared_correction", 0.0)
@@ -136,7 +147,7 @@ class TRNController:
         sigma = float(self.explore.values(t, t + 1)[0])
         jac = self.map.local_jacobian(u)
         out = Reach()
-        theta, obs = plant.move(self.map.predict(u))
+        theta, obs = plant.move(self.map.predict(u[None, :])[0])
         out.record(theta, obs, u)
         for _ in range(TRAINING_CORRECTIONS):
             correction = jac @ (u - obs.pixels) if obs.visible else 0.0
@@ -151,11 +162,13 @@ class TRNController:
 
     # ---------------------------------------------------------- persistence
     def get_state(self) -> dict[str, np.ndarray]:
+        """The map's arrays and the shared output bias."""
         state = {k: np.asarray(v) for k, v in self.map.get_state().items()}
         state["bias"] = self.bias.copy()
         return state
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
+        """Load the arrays of :meth:`get_state` (a state without ``bias`` gets a zero bias)."""
         state = dict(state)
         bias = state.pop("bias", None)      # files written before the shared correction have none
         self.map.set_state({k: (v if np.ndim(v) else v.item()) for k, v in state.items()})
@@ -163,4 +176,5 @@ class TRNController:
 
     @property
     def steps(self) -> int:
+        """Learning steps taken."""
         return self.map.t_
