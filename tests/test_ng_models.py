@@ -77,7 +77,10 @@ def test_trn_graph_exports(cpu):
     np.testing.assert_allclose(a[e[:, 0], e[:, 1]].A1, np.linalg.norm(w[e[:, 0]] - w[e[:, 1]], axis=1), rtol=1e-6)
     g = m.to_networkx()
     assert isinstance(g, nx.Graph) and g.number_of_edges() == len(e) and g.number_of_nodes() == 40
-    assert np.all(m.edge_ages_ >= 0)
+    # an edge ages only when an endpoint wins, and is removed there once older than T(t):
+    # with T rising to T_f no surviving edge is older than T_f, and edges do age
+    ages = m.edge_ages_
+    assert ages.min() >= 0 and 0 < ages.max() <= m.lifetime_schedule_.final
     assert m.topographic_error(x) < 0.05
     state = m.get_state()
     m2 = TopologyRepresentingNetwork(40, n_steps=8000)

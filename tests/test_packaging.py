@@ -33,6 +33,10 @@ def _source_packages() -> set[str]:
         for init in (ROOT / top).rglob("__init__.py"):
             rel = init.parent.relative_to(ROOT / top).parts
             out.add(".".join((name, *rel)))
+    # the scenes' sub-folders hold data only (MJCF includes) and are shipped as packages too
+    for folder in (ROOT / "scenes").rglob("*"):
+        if folder.is_dir() and folder.name != "__pycache__":
+            out.add(".".join(("cortexsim.scenes", *folder.relative_to(ROOT / "scenes").parts)))
     return out
 
 
@@ -41,12 +45,14 @@ def test_pyproject_lists_every_package_of_the_tree():
 
 
 def test_package_data_covers_every_preset_and_scene_file():
-    patterns = SETUPTOOLS["package-data"]["cortexsim.scenes"]
-    data = [p.relative_to(SCENES_DIR).as_posix() for p in SCENES_DIR.rglob("*")
-            if p.is_file() and p.suffix in (".toml", ".xml")]
+    package_data = SETUPTOOLS["package-data"]
+    data = [p.relative_to(SCENES_DIR) for p in SCENES_DIR.rglob("*") if p.is_file() and p.suffix in (".toml", ".xml")]
     assert data, "no presets found"
-    missing = [d for d in data if not any(fnmatch.fnmatch(d, pat) and d.count("/") == pat.count("/")
-                                          for pat in patterns)]
+    missing = []
+    for d in data:
+        package = ".".join(("cortexsim.scenes", *d.parent.parts))
+        if not any(fnmatch.fnmatch(d.name, pat) for pat in package_data.get(package, [])):
+            missing.append(d.as_posix())
     assert missing == []
 
 

@@ -45,9 +45,9 @@ FAILS_ALL = {
 FAILS_SOME = {
     LocalLinearMap: {
         "check_fit2d_predict1d":
-            "predict(x) with one 1-D sample still answers (M,) for one release, with a DeprecationWarning: "
-            "the robot controllers call it so (robot/controllers/trn.py, grasp.py); it becomes the "
-            "ValueError the check wants once they pass x[None, :]",
+            "predict(x) with one 1-D sample still answers (M,) for one release, with a DeprecationWarning, "
+            "as the 0.1 API did (the README lists the rename); it becomes the ValueError the check wants "
+            "in the next release",
     },
 }
 

@@ -1,7 +1,7 @@
 """Detection of the inverted hierarchy: sub-maps at fixed phi_n that each fill (x, y).
 
 When the spread of the columnar feature phi exceeds the extent of the (x, y)
-domain, the roles swap (seed, "Development of Maps in the Visual Cortex";
+domain, the roles swap (Schulten & Zeller, "Development of Maps in the Visual Cortex";
 Obermayer, Blasdel & Schulten 1992): phi becomes the slowly varying,
 "primary" variable and the map splits into patches r -> (x, y, phi_n), n = 1,
 2, ..., each with phi ~ phi_n fixed and covering the whole (x, y) domain.

@@ -2,17 +2,17 @@
 
 Each unit ``s`` of a neural gas over the input space holds, besides its
 prototype ``w_s``, an output vector ``theta_s`` and a Jacobian
-``A_s = d theta / d x``, so that near ``w_s`` the map is linear (seed eqs. [2],
+``A_s = d theta / d x``, so that near ``w_s`` the map is linear (Schulten & Zeller eqs. [2],
 [3]):
 
     y(x) ~= theta_s + A_s (x - w_s).
 
 The prototypes follow the neural gas rule (:class:`cortexsim.models.neural_gas.NeuralGas`,
-the seed's Voronoi cells); the outputs learn by error correction from
+Schulten & Zeller's Voronoi cells); the outputs learn by error correction from
 observations, with *cooperation*: the correction of the winner spills over to
 other units with weight ``h_k = exp(-d_k / lambda_c(t))``, ``d_k`` the unit's
 rank (neural gas) or its distance in the competitive-Hebbian graph, and
-``lambda_c`` shrinking so that at the end units learn alone (seed,
+``lambda_c`` shrinking so that at the end units learn alone (Schulten & Zeller,
 "Topology Representing Network Algorithm for Visuo-Motor Control"):
 
     theta_k <- theta_k + eps_theta(t) h_k (y0 - theta_k - A_k (x0 - w_k))          (Widrow-Hoff)
@@ -71,7 +71,7 @@ class LocalLinearMap(RegressorMixin, Persistent, BaseEstimator):
 
     Parameters
     ----------
-    n_units : N (the seed's controller uses 200).
+    n_units : N (Schulten & Zeller's controller uses 200).
     in_dim, out_dim : D (input, e.g. the 4 camera coordinates) and M (output, e.g. pressures);
         None: from the data (or the arrays given to :meth:`initialize`).
     lam, epsilon : the neural gas's rank decay and learning rate for the prototypes
@@ -283,7 +283,7 @@ class LocalLinearMap(RegressorMixin, Persistent, BaseEstimator):
     def predict(self, X: np.ndarray, n_average: int = 1) -> np.ndarray:
         """``theta_s + A_s (x - w_s)`` of the winner (eq. [2]) for each row of X, (n, M) (or (n,)
         after fitting a 1-D y); or the mean over the ``n_average`` nearest units' linear
-        predictions (the seed's averaging of the motor response).
+        predictions (Schulten & Zeller's averaging of the motor response).
 
         A 1-D ``X`` is one sample, returned as (M,): deprecated, pass ``X[None, :]``.
         """

@@ -33,7 +33,7 @@ class NeuralGas(ClusterMixin, OnlineModel):
 
         w_i <- w_i + eps(t) exp(-k_i / lambda(t)) (v - w_i),
 
-    with eps and lambda annealed exponentially (the form of the seed's eqs.
+    with eps and lambda annealed exponentially (the form of Schulten & Zeller's eqs.
     [8], [10]).  Only the K(t) nearest units are ranked; the others' factor
     exp(-k/lambda) is below ``tol`` (see :mod:`cortexsim.kernels.neural_gas`).
 

@@ -1,4 +1,4 @@
-"""The Kohonen self-organising map on a 2-D sheet (seed eqs. [7]-[10])."""
+"""The Kohonen self-organising map on a 2-D sheet (Schulten & Zeller eqs. [7]-[10])."""
 
 from __future__ import annotations
 
@@ -41,7 +41,7 @@ class SOM(SheetModel):
     kernel_mode : ``auto``, ``serial`` or ``parallel`` (see cortexsim.kernels).
     n_match : only the first n_match input dimensions choose the winner; the
         remaining ones are *outputs* attached to each unit (e.g. the motor
-        vector V_j of seed eq. [6]) that eq. [7] moves towards the presented
+        vector V_j of Schulten & Zeller eq. [6]) that eq. [7] moves towards the presented
         values without their taking part in the match.  None: all dimensions.
 
     Attributes

@@ -25,7 +25,7 @@ class TopologyRepresentingNetwork(NeuralGas):
     and the second nearest i1 are joined (their edge's age reset to 0), every
     edge of i0 ages by one, and edges of i0 older than the lifetime T(t) are
     removed.  For units dense on the data manifold M the graph becomes the
-    induced Delaunay triangulation of M (seed, Figs. 2 and 3).
+    induced Delaunay triangulation of M (Schulten & Zeller, Figs. 2 and 3).
 
     Parameters
     ----------
