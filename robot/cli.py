@@ -6,7 +6,7 @@
 continues one.  ``evaluate FILE`` measures a saved controller (or an untrained
 one from a preset) on seeded targets (docs/robot_learning.md).
 
-The lead's CLI calls :func:`register` with the ``add_subparsers()`` object of
+The `cortexsim` command (cortexsim/cli.py) calls :func:`register` with the ``add_subparsers()`` object of
 its ``robot`` command.  Standalone: ``python -m cortexsim.robot.cli demo --out demo.png``.
 An output ending in ``.png`` is an image strip (one row per move: both
 cameras, detected gripper marked); ``.mp4``/``.avi`` a video of the motion.

@@ -12,7 +12,7 @@
     stats.csv       key,value rows: provenance.* then every scalar statistic
 
 Every file is written atomically and records where it came from (run folder,
-name, model, seed, arch, step, versions, the run's config).  The lead's CLI
+name, model, seed, arch, step, versions, the run's config).  The `cortexsim` command
 adds both subcommands through :func:`register`; :func:`main` runs them alone.
 """
 

@@ -14,8 +14,8 @@ class StimulusSource(Protocol):
     """Anything that draws training vectors.
 
     ``dim``: the dimension D; ``periods``: per dimension the period or None;
-    ``low``/``high``: per-dimension bounds (used to initialise weights);
-    ``sample(n, rng)`` returns an (n, D) float32 array.
+    ``sample(n, rng)`` returns an (n, D) float32 array; ``bounds()`` returns
+    the per-dimension (low, high) arrays that initialise weights.
     """
 
     dim: int
