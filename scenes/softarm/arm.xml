@@ -37,11 +37,11 @@
                      whose reference robot.arm.SoftArm.grip() moves (no actuator, so the
                      muscle actuators stay the model's only ones). -->
                 <body name="finger_left" pos=" 0.026 0 0.09">
-                  <joint name="finger_left" type="slide" axis="1 0 0" range="-0.012 0.010" stiffness="600" damping="4" armature="0.01"/>
+                  <joint name="finger_left" type="slide" axis="1 0 0" range="-0.012 0.010" solreflimit="0.004 1" solimplimit="0.95 0.99 0.001" stiffness="600" damping="4" armature="0.01"/>
                   <geom name="finger_left" type="box" size="0.004 0.008 0.025" mass="0.03" condim="4" friction="2 0.02 0.002" solref="0.004 1" solimp="0.95 0.99 0.001"/>
                 </body>
                 <body name="finger_right" pos="-0.026 0 0.09">
-                  <joint name="finger_right" type="slide" axis="-1 0 0" range="-0.012 0.010" stiffness="600" damping="4" armature="0.01"/>
+                  <joint name="finger_right" type="slide" axis="-1 0 0" range="-0.012 0.010" solreflimit="0.004 1" solimplimit="0.95 0.99 0.001" stiffness="600" damping="4" armature="0.01"/>
                   <geom name="finger_right" type="box" size="0.004 0.008 0.025" mass="0.03" condim="4" friction="2 0.02 0.002" solref="0.004 1" solimp="0.95 0.99 0.001"/>
                 </body>
               </body>
