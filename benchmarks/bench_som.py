@@ -16,6 +16,14 @@ MiniSom and somoclu are slow on the large sheet: they run fewer steps there
 somoclu is a batch SOM: it processes the same number of samples (10 epochs
 over a tenth of them); its rate is sample presentations per second.
 
+Batch SOM (``--batch``; Kohonen's batch map, cortexsim ``algorithm="batch"``):
+the same samples and epochs for cortexsim, intrasom and somoclu (Gaussian
+neighbourhood, radius from max(H, W)/8 to 1 over the epochs, random initial
+weights); the rate is samples x epochs per second.  intrasom is timed in its
+``train`` (epochs - 1 rough epochs, then 1 fine-tuning epoch at the final
+radius, after ``SOMFactory.build``), run in a temporary folder because it
+writes result files into the working directory.
+
 Peers: ``pip install minisom`` and ``pip install --no-build-isolation somoclu``
 (somoclu builds from source and needs numpy and wheel present at build time;
 on a machine with ``nvcc`` but no cuBLAS, take nvcc off PATH for that install
@@ -35,6 +43,7 @@ import time
 import numpy as np
 
 SIZES = {"64x64": (64, 64, 100_000), "256x256": (256, 256, 20_000)}
+BATCH = {"samples": 20_000, "epochs": 10}
 PEER_STEPS = {"64x64": 20_000, "256x256": 1_000}
 
 
@@ -103,11 +112,89 @@ def worker(impl: str, h: int, w: int, steps: int) -> dict:
         cb = m.codebook.reshape(-1, 5)
         xe = _data(2000, 1)
         out["qe"] = float(np.sqrt(((xe[:, None] - cb[None]) ** 2).sum(-1).min(1)).mean())
+    elif impl.startswith("batch-"):
+        return batch_worker(impl[len("batch-"):], h, w, steps, s_i, s_f)
     else:
         raise SystemExit(f"unknown implementation {impl}")
     out["rate"] = steps / dt
     out["seconds"] = dt
     return out
+
+
+def batch_worker(impl: str, h: int, w: int, n_samples: int, s_i: float, s_f: float) -> dict:
+    """Batch SOM: BATCH["epochs"] epochs over n_samples 5-D samples; rate = samples x epochs / s."""
+    epochs = BATCH["epochs"]
+    x = _data(n_samples)
+    out: dict = {"impl": f"batch-{impl}", "steps": n_samples * epochs}
+    if impl.startswith("cortexsim"):
+        import cortexsim
+        from cortexsim import backend
+
+        arch = impl.split(":")[1]
+        backend.init(arch)
+        kw = dict(shape=(h, w), topology="plane", algorithm="batch", n_epochs=epochs, sigma=(s_i, s_f),
+                  random_state=0, arch=arch)
+        cortexsim.SOM(**{**kw, "n_epochs": 1}).fit(x[:64])  # compile outside the timing
+        som = cortexsim.SOM(**kw)
+        t = time.perf_counter()
+        som.fit(x)
+        _ = som.weights_
+        dt = time.perf_counter() - t
+        out["qe"] = som.quantization_error(_data(2000, 1))
+    elif impl == "intrasom":
+        import tempfile
+
+        from intrasom import SOMFactory
+
+        os.chdir(tempfile.mkdtemp())  # intrasom writes result files into the working directory
+        som = SOMFactory.build(x, mapsize=(w, h), mapshape="planar", lattice="hexa", normalization=None,
+                               initialization="random", neighborhood="gaussian", training="batch")
+        # its public train runs a rough and a fine phase: epochs - 1 rough ones from s_i to s_f,
+        # then one fine epoch at s_f (epochs in all; its random initialisation is inside the timing)
+        t = time.perf_counter()
+        som.train(train_rough_len=epochs - 1, train_rough_radiusin=s_i, train_rough_radiusfin=s_f,
+                  train_finetune_len=1, train_finetune_radiusin=s_f, train_finetune_radiusfin=s_f,
+                  n_job=-1, save=False, summary=False)
+        dt = time.perf_counter() - t
+        cb = np.asarray(som.codebook.matrix, np.float64).reshape(-1, 5)
+        xe = _data(2000, 1)
+        out["qe"] = float(np.sqrt(((xe[:, None] - cb[None]) ** 2).sum(-1).min(1)).mean())
+    elif impl == "somoclu":
+        import somoclu
+
+        m = somoclu.Somoclu(w, h, compactsupport=False, initialization="random")
+        t = time.perf_counter()
+        m.train(x, epochs=epochs, radius0=s_i, radiusN=s_f, scale0=1.0, scaleN=1.0)
+        dt = time.perf_counter() - t
+        cb = m.codebook.reshape(-1, 5)
+        xe = _data(2000, 1)
+        out["qe"] = float(np.sqrt(((xe[:, None] - cb[None]) ** 2).sum(-1).min(1)).mean())
+    else:
+        raise SystemExit(f"unknown batch implementation {impl}")
+    out["rate"] = n_samples * epochs / dt
+    out["seconds"] = dt
+    return out
+
+
+def batch_table(archs: list[str], quick: bool, timeout: float) -> None:
+    """The batch SOM on 64 x 64: cortexsim against intrasom and somoclu, the same run."""
+    n = BATCH["samples"] // (10 if quick else 1)
+    results = {}
+    for impl in [f"batch-cortexsim:{a}" for a in archs] + ["batch-intrasom", "batch-somoclu"]:
+        res = run_worker(impl, 64, 64, n, timeout)
+        results[impl] = res
+        print(f"  measured 64x64 {impl}: " + (f"{res['rate']:,.0f} samples/s" if "rate" in res else res["error"]),
+              flush=True)
+    peers = [r["rate"] for k, r in results.items() if "cortexsim" not in k and "rate" in r]
+    best = max(peers) if peers else None
+    print(f"\nbatch SOM, 64x64, {n:,} samples x {BATCH['epochs']} epochs")
+    print(f"{'implementation':<24} {'samples/s':>12} {'x best peer':>12} {'q.error':>8}")
+    for impl, r in results.items():
+        if "rate" not in r:
+            print(f"{impl:<24} — {r['error']}")
+            continue
+        vs = f"{r['rate'] / best:.1f}" if best else "-"
+        print(f"{impl:<24} {r['rate']:>12,.0f} {vs:>12} {r.get('qe', float('nan')):>8.4f}")
 
 
 def run_worker(impl: str, h: int, w: int, steps: int, timeout: float) -> dict:
@@ -128,6 +215,8 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="a tenth of the steps")
     ap.add_argument("--sizes", default="64x64,256x256")
     ap.add_argument("--timeout", type=float, default=900.0)
+    ap.add_argument("--batch", action="store_true", help="also measure the batch SOM against intrasom and somoclu")
+    ap.add_argument("--batch-only", action="store_true", help="only the batch SOM table")
     args = ap.parse_args()
     if args.worker:
         impl, h, w, steps = args.worker
@@ -141,6 +230,9 @@ def main() -> None:
     archs = args.archs.split(",") if args.archs else ["cpu"] + [a for a in ("cuda", "vulkan", "metal")
                                                                 if a == backend.auto_arch()]
     print(f"machine: {os.cpu_count()} CPUs; cortexsim archs: {', '.join(archs)}")
+    if args.batch_only:
+        batch_table(archs, args.quick, args.timeout)
+        return
     base = run_worker("baseline", 1, 1, 1, args.timeout)["maxrss_kb"]
     rows = []
     for size in args.sizes.split(","):
@@ -175,6 +267,8 @@ def main() -> None:
         bpu = f"{r['bytes_per_unit']:.0f}" if r.get("bytes_per_unit") is not None else "-"
         print(f"{size:>8} {r['impl']:<24} {r['steps']:>8} {r['rate']:>12,.0f} {vs:>10} "
               f"{r.get('qe', float('nan')):>8.4f} {bpu:>8}")
+    if args.batch:
+        batch_table(archs, args.quick, args.timeout)
 
 
 if __name__ == "__main__":

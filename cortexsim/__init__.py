@@ -21,6 +21,7 @@ _LAZY = {
     "TopologyRepresentingNetwork": ("cortexsim.models.trn", "TopologyRepresentingNetwork"),
     "GrowingNeuralGas": ("cortexsim.models.gng", "GrowingNeuralGas"),
     "LocalLinearMap": ("cortexsim.models.local_linear", "LocalLinearMap"),
+    "NeuralGasRegressor": ("cortexsim.models.ng_regressor", "NeuralGasRegressor"),
     "CorticalFeatures": ("cortexsim.features.cortical", "CorticalFeatures"),
 }
 

@@ -52,11 +52,15 @@ FIGURES: tuple[Run, ...] = (
     Run("fig6_softarm"),
     Run("fig7_characteristics"),
     Run("fig_som_vs_elastic_net"),
+    Run("fig_som_digits"),                   # the SOM as a general tool, beside MiniSom
+    Run("fig_mackey_glass", (), ("--replot",)),
     Run("fig11_long_drift", ("--protocol",), ("--replot",)),
     Run("fig11_positioning_error", (), ("--replot",)),     # panel (c): fig11_long_drift's runs
     Run("fig_kohonen_control", (), ("--replot",)),         # reference: fig11_positioning_error's result
     Run("fig_grasp_demo"),
     Run("fig_grasp_learned"),
+    Run("fig_path_planning"),
+    Run("fig_tracking"),                     # trains (once) its TRN into runs/fig_tracking/
 )
 
 

@@ -1,6 +1,8 @@
 """``cortexsim robot demo | train | evaluate``: the SoftArm world and its learned controllers.
 
-``demo`` moves the arm through random pressures and records the cameras.
+``demo`` moves the arm through random pressures and records the cameras;
+``demo --controller FILE|trn|kohonen|dls`` films a controller reaching seeded targets
+(:mod:`cortexsim.robot.demo_video`: target, detected gripper, trail, errors per move).
 ``train CONTROLLER`` trains a controller (``trn``, ``kohonen``, ``dls`` or a
 ``scenes/robot_*.toml`` preset) with checkpoints; ``train --resume DIR``
 continues one.  ``evaluate FILE`` measures a saved controller (or an untrained
@@ -9,7 +11,8 @@ one from a preset) on seeded targets (docs/robot_learning.md).
 The `cortexsim` command (cortexsim/cli.py) calls :func:`register` with the ``add_subparsers()`` object of
 its ``robot`` command.  Standalone: ``python -m cortexsim.robot.cli demo --out demo.png``.
 An output ending in ``.png`` is an image strip (one row per move: both
-cameras, detected gripper marked); ``.mp4``/``.avi`` a video of the motion.
+cameras, detected gripper marked); ``.mp4``/``.avi`` a video of the motion (with ``--controller``
+also ``.gif``, an animation).
 """
 
 from __future__ import annotations
@@ -32,13 +35,18 @@ MAX_TARGETS = 1_000_000
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    demo = subparsers.add_parser("demo", help="move the SoftArm through random pressures and "
-                                              "write what the cameras see")
+    demo = subparsers.add_parser("demo", help="move the SoftArm through random pressures (or watch a "
+                                              "controller reach: --controller) and write what the cameras see")
+    demo.add_argument("--controller", default=None,
+                      help="film this controller reaching targets: a controller .npz (from train), or "
+                           "trn, kohonen, dls or a preset (.toml) for an untrained one")
+    demo.add_argument("--targets", type=int, default=3, help="with --controller: targets to reach")
     demo.add_argument("--preset", default=str(DEFAULT_PRESET), help="TOML preset (default: %(default)s)")
-    demo.add_argument("--seed", type=int, default=0, help="random seed for pressures and drift")
+    demo.add_argument("--seed", type=int, default=0, help="random seed for pressures (or targets) and drift")
     demo.add_argument("--moves", type=int, default=6, help="number of random pressure commands")
     demo.add_argument("--move-time", type=float, default=2.0, help="simulated seconds per move")
-    demo.add_argument("--out", default="robot_demo.png", help=".png image strip or .mp4/.avi video")
+    demo.add_argument("--out", default="robot_demo.png", help=".png image strip, .gif animation or "
+                                                              ".mp4/.avi video")
     demo.add_argument("--fps", type=int, default=10, help="video frame rate (simulated time)")
     demo.set_defaults(func=run_demo)
 
@@ -178,6 +186,8 @@ def _panel(obs: dict) -> np.ndarray:
 
 
 def run_demo(args: argparse.Namespace) -> int:
+    if args.controller is not None:
+        return run_reach_demo(args)
     from rich.progress import Progress
 
     import cv2
@@ -235,6 +245,26 @@ def run_demo(args: argparse.Namespace) -> int:
                             "seed": args.seed, "moves": args.moves, "move_time": args.move_time,
                             "pressure_commands": commands})
         print(f"wrote {out} ({'video' if video else 'image strip'}, {args.moves} moves)")
+        return 0
+    except CortexsimError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+
+
+def run_reach_demo(args: argparse.Namespace) -> int:
+    """``demo --controller``: film the controller reaching ``--targets`` targets (demo_video)."""
+    from .demo_video import output_format, reach_demo
+
+    try:
+        check_int(args.targets, "--targets", 1, MAX_DEMO_MOVES)
+        check_int(args.fps, "--fps", 1, MAX_FPS)
+        check_int(args.seed, "--seed", 0, MAX_COUNT)
+        out = check_output_file(args.out)
+        output_format(out)
+        rec = reach_demo(args.controller, args.targets, args.seed, out, args.fps)
+        finals = ", ".join(f"{e:.2f}" for e in rec["final_error_px"])
+        print(f"wrote {out} ({rec['format']}, {rec['frames']} frames, {len(rec['moves'])} moves; "
+              f"{rec['kind']} final errors px: {finals})")
         return 0
     except CortexsimError as err:
         print(f"error: {err}", file=sys.stderr)

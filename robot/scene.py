@@ -4,8 +4,9 @@ A preset fixes everything about the simulated arm that is not geometry:
 which degrees of freedom a controller drives, the valves' pressure range, each
 joint's muscle pair (McKibben geometry, sprocket radius, neutral angle,
 holding pressures), the pressure lag and creep, hysteresis, drift, encoders,
-cameras and vision thresholds.  The kinematic chain, masses, limits, table,
-cylinder, lights and cameras live in ``scenes/softarm.xml`` and its includes.
+cameras and vision thresholds, and which scene geom is an obstacle to avoid.
+The kinematic chain, masses, limits, table, cylinder, lights and cameras live
+in ``scenes/softarm.xml`` and its includes.
 
 ``scenes/softarm/muscles.xml`` (tendons and actuators) is *generated* from the
 default preset by :func:`muscles_xml` so that the scene also works standalone
@@ -119,6 +120,14 @@ SCHEMA: dict[str, Any] = {
                             doc="mean relative gain lost per hour of simulated time (rubber fatigue; 0: off)"),
         "aging_spread": Field(float, default=0.5, check=lambda x: 0 <= x <= 2, describe="in [0, 2]",
                               doc="relative spread of the muscles' ageing rates"),
+    },
+    # A scene geom the arm must not touch (path planning, robot/obstacles.py); "" = none.
+    "obstacle": {
+        "geom": Field(str, default="", check=lambda s: len(s) <= 100 and (s == "" or s.isprintable()),
+                      describe="a geom name of the scene (or \"\" for none)",
+                      doc="MJCF geom the arm must not touch"),
+        "clearance": Field(float, default=0.015, check=lambda x: 0 <= x <= 0.2, describe="in [0, 0.2] metres",
+                           doc="distance to the obstacle that the learned free space keeps"),
     },
     "encoders": {
         "counts_per_revolution": Field(int, default=0, check=lambda n: n >= 0, describe=">= 0",

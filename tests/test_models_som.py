@@ -130,7 +130,7 @@ def test_elastic_net_forms_smooth_retinotopy(arch):
     (dict(epsilon=(1.5, 0.1)), "epsilon"),
     (dict(n_steps=0), "n_steps"),
     (dict(truncate=0.0), "truncate"),
-    (dict(init="pca"), "init"),
+    (dict(init="spiral"), "init"),
     (dict(kernel_mode="fast"), "kernel_mode"),
 ])
 def test_bad_parameters_name_the_field(kwargs, field):

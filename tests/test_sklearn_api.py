@@ -252,7 +252,7 @@ def test_init_array_seeds_the_map_as_set_state_did(cpu):
 def test_init_array_is_checked():
     x, _ = _data(20)
     for m in (SOM(shape=(2, 2), init=np.zeros((3, 3))), NeuralGas(4, init=np.zeros((4, 2))),
-              NeuralGas(4, init=np.full((4, 3), np.nan)), SOM(init="pca")):
+              NeuralGas(4, init=np.full((4, 3), np.nan)), SOM(init="spiral")):
         with pytest.raises(ConfigError) as err:
             m.fit(x)
         assert err.value.field == "init", str(err.value)

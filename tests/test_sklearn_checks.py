@@ -14,7 +14,7 @@ import pytest
 from conftest import TEST_ARCHS
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
-from cortexsim.models import (SOM, ElasticNet, GrowingNeuralGas, LocalLinearMap, NeuralGas,
+from cortexsim.models import (SOM, ElasticNet, GrowingNeuralGas, LocalLinearMap, NeuralGas, NeuralGasRegressor,
                               TopologyRepresentingNetwork)
 
 
@@ -26,6 +26,8 @@ def estimators(arch: str) -> list:
         NeuralGas(3, lam=(2.0, 0.01), n_steps=300, random_state=0, arch=arch),
         TopologyRepresentingNetwork(3, lam=(2.0, 0.01), n_steps=300, random_state=0, arch=arch),
         LocalLinearMap(5, n_steps=300, random_state=0, arch=arch),
+        # 5 units as LocalLinearMap: the same compiled local-map kernels serve both
+        NeuralGasRegressor(5, n_steps=300, random_state=0, arch=arch),
     ]
     return out + [GrowingNeuralGas(max_units=3, insert_every=20, n_steps=300, random_state=0)] * (arch == "cpu")
 

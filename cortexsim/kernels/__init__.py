@@ -23,9 +23,14 @@ semantics).
 
 Modules: ``blocks`` (the squared distance, the move toward a stimulus and the
 arg-mins every kernel is built from), ``geometry`` (periodic differences),
-``bmu`` (batched winner search), ``som`` (Kohonen), ``elastic_net``,
+``bmu`` (batched winner search), ``som`` (Kohonen), ``som_variants``
+(hexagonal lattice, other neighbourhoods and metrics), ``sheet_lattice``
+(their lattice distance and neighbourhoods), ``parallel_online`` (the SOM's
+parallel mode), ``som_metrics``,
+``som_batch`` (Kohonen's batch map), ``elastic_net``,
 ``neural_gas`` (online neural gas and the competitive Hebbian rule),
-``select`` (its K-nearest selection), ``batch_neural_gas``, ``modes``.
+``select`` (its K-nearest selection), ``batch_neural_gas``, ``local_linear``
+(local linear maps on a neural gas: the regressor's and LocalLinearMap's training), ``modes``.
 """
 
 from .bmu import find_bmus

@@ -20,6 +20,7 @@ every backend.
 # No `from __future__ import annotations`: Taichi reads the annotations at run time.
 
 from types import SimpleNamespace
+from typing import Callable
 
 import taichi as ti
 
@@ -60,6 +61,25 @@ def argmin_of_partials(vals: ti.template(), idx: ti.template(), level: ti.i32, l
     return best, unit
 
 
+def make_scan_argmin(dist: Callable) -> Callable:
+    """``scan(w, v, lo, hi)``: (min, i) of ``dist(v, w, i)`` over lo <= i < hi, one running
+    minimum (strict comparison: ties keep the lowest i).  ``dist`` is any Taichi function
+    of (vector, weights, row): the squared distance here, a SOM metric elsewhere."""
+
+    @ti.func
+    def scan(w: ti.template(), v: ti.template(), lo: ti.i32, hi: ti.i32):
+        best = ti.math.inf
+        unit = lo
+        for i in range(lo, hi):
+            d = dist(v, w, i)
+            if d < best:
+                best = d
+                unit = i
+        return best, unit
+
+    return scan
+
+
 def make_blocks(periods: tuple[float, ...]) -> SimpleNamespace:
     """The building blocks for inputs with these per-dimension periods (0: open).
 
@@ -75,8 +95,8 @@ def make_blocks(periods: tuple[float, ...]) -> SimpleNamespace:
         along periodic ones: Schulten & Zeller eq. [7] with c = eps h_is, and
         the neural-gas step with c = eps exp(-k_i / lambda).
     ``scan_argmin(w, v, lo, hi)``
-        (min, i) of sq_dist(v, w, i) over lo <= i < hi, one running minimum:
-        a thread's block of the parallel winner search.
+        (min, i) of sq_dist(v, w, i) over lo <= i < hi, one running minimum
+        (:func:`make_scan_argmin`): a thread's block of the parallel winner search.
     ``nearest_unit(w, v, n)``
         arg-min of sq_dist over all n units with LANES running minima (unit i
         in lane i % LANES), merged in index order: the serial winner search.
@@ -107,16 +127,7 @@ def make_blocks(periods: tuple[float, ...]) -> SimpleNamespace:
         for k in ti.static(range(D)):
             w[i, k] = wrap_value(w[i, k] + c * wrap_diff(v[k], w[i, k], k), k)
 
-    @ti.func
-    def scan_argmin(w: ti.template(), v: ti.template(), lo: ti.i32, hi: ti.i32):
-        best = ti.math.inf
-        unit = lo
-        for i in range(lo, hi):
-            d = sq_dist(v, w, i)
-            if d < best:
-                best = d
-                unit = i
-        return best, unit
+    scan_argmin = make_scan_argmin(sq_dist)
 
     @ti.func
     def nearest_unit(w: ti.template(), v: ti.template(), n: ti.template()) -> ti.i32:

@@ -9,7 +9,7 @@ competitive Hebbian rule both need it.
 # No `from __future__ import annotations`: Taichi reads the annotations at run time.
 
 from functools import lru_cache
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 import taichi as ti
@@ -19,25 +19,26 @@ from .blocks import make_blocks
 from .geometry import normalise_periods
 
 
-@lru_cache(maxsize=None)
-def _bmu_kernel(dim: int, periods: tuple[float, ...]):
-    ops = make_blocks(periods)
+def make_bmu2_kernel(dim: int, dist: Callable) -> Callable:
+    """The kernel ``bmu2(w, x, first, second, best)``: for each row v of x (parallel over
+    rows) the winner and second winner under ``dist(v, w, i)`` (a Taichi function of
+    (vector, weights, row); ties keep the lower index) and the winner's ``dist``."""
 
     @ti.kernel
     def bmu2(w: ti.types.ndarray(dtype=ti.f32, ndim=2),
              x: ti.types.ndarray(dtype=ti.f32, ndim=2),
              first: ti.types.ndarray(dtype=ti.i32, ndim=1),
              second: ti.types.ndarray(dtype=ti.i32, ndim=1),
-             dist2: ti.types.ndarray(dtype=ti.f32, ndim=1)):
+             best: ti.types.ndarray(dtype=ti.f32, ndim=1)):
         n = w.shape[0]
         for m in range(x.shape[0]):  # parallel over samples
-            v = ops.stimulus(x, m, dim)
+            v = ti.Vector([x[m, k] for k in ti.static(range(dim))])
             b1 = ti.math.inf
             b2 = ti.math.inf
             i1 = 0
             i2 = 0
             for i in range(n):
-                d = ops.sq_dist(v, w, i)
+                d = dist(v, w, i)
                 if d < b1:
                     b2 = b1
                     i2 = i1
@@ -48,9 +49,14 @@ def _bmu_kernel(dim: int, periods: tuple[float, ...]):
                     i2 = i
             first[m] = i1
             second[m] = i2
-            dist2[m] = b1
+            best[m] = b1
 
     return bmu2
+
+
+@lru_cache(maxsize=None)
+def _bmu_kernel(dim: int, periods: tuple[float, ...]):
+    return make_bmu2_kernel(dim, make_blocks(periods).sq_dist)
 
 
 def find_bmus(weights: np.ndarray, samples: np.ndarray,

@@ -27,7 +27,9 @@ from functools import lru_cache
 
 import taichi as ti
 
-from .blocks import BLOCK, argmin_of_partials, blocked_levels, make_blocks
+from .blocks import make_blocks
+from .parallel_online import ParallelOnlineKernel
+from .sheet_lattice import make_lattice, make_neighborhood
 
 
 class SomKernel:
@@ -50,19 +52,7 @@ class SomKernel:
         trunc = self.truncate
         ops = make_blocks(periods)
 
-        @ti.func
-        def window(c: ti.i32, r: ti.i32, size: ti.i32):
-            """Lattice offsets [lo, hi) around coordinate c along an axis of ``size``."""
-            lo = -r
-            hi = r + 1
-            if ti.static(torus):
-                if 2 * r + 1 >= size:  # the window wraps onto itself: take each unit once
-                    lo = -(size // 2)
-                    hi = lo + size
-            else:
-                lo = ti.max(-r, -c)
-                hi = ti.min(r, size - 1 - c) + 1
-            return lo, hi
+        window = make_lattice(height, width, torus, "rectangular").window
 
         @ti.kernel
         def train_serial(w: ti.types.ndarray(dtype=ti.f32, ndim=2),
@@ -118,11 +108,6 @@ class SomKernel:
                             c = dx - xlo
                             ops.move_toward(w, base + col_index[c], v, hy * h_col[c])  # eq. [7]
 
-        levels = blocked_levels(N)
-        self._levels = levels
-        n_levels = len(levels)
-        U = unroll
-
         @ti.func
         def lattice_d2(j: ti.i32, s: ti.i32) -> ti.f32:
             """||j - s||^2 on the sheet (minimum image on a torus)."""
@@ -133,62 +118,10 @@ class SomKernel:
                 dx = ti.min(dx, W - dx)
             return ti.cast(dx * dx + dy * dy, ti.f32)
 
-        @ti.kernel
-        def train_parallel(w: ti.types.ndarray(dtype=ti.f32, ndim=2),
-                           x: ti.types.ndarray(dtype=ti.f32, ndim=2),
-                           sigma: ti.types.ndarray(dtype=ti.f32, ndim=1),
-                           eps: ti.types.ndarray(dtype=ti.f32, ndim=1),
-                           winners: ti.types.ndarray(dtype=ti.i32, ndim=1),
-                           part_min: ti.types.ndarray(dtype=ti.f32, ndim=2),
-                           part_unit: ti.types.ndarray(dtype=ti.i32, ndim=2),
-                           t0: ti.i32, count: ti.i32):
-            # Each step: the blocked arg-min of eq. [1] (one parallel loop per level
-            # of partial minima, then one thread), then eq. [7] for all units in
-            # parallel.  Steps are statically unrolled; step u runs if u < count.
-            for u in ti.static(range(U)):
-                # level 0: each thread scans BLOCK units of the sheet
-                if ti.static(n_levels > 0):
-                    for b in range(levels[0]):
-                        if u < count:
-                            lo = b * BLOCK
-                            best, unit = ops.scan_argmin(w, ops.stimulus(x, t0 + u, M), lo,
-                                                         ti.min(lo + BLOCK, N))
-                            part_min[0, b] = best
-                            part_unit[0, b] = unit
-                # further levels: reduce BLOCK partial minima per thread
-                for lv in ti.static(range(1, n_levels)):
-                    for b in range(levels[lv]):
-                        if u < count:
-                            lo = b * BLOCK
-                            best, unit = argmin_of_partials(part_min, part_unit, lv - 1, lo,
-                                                            ti.min(lo + BLOCK, levels[lv - 1]))
-                            part_min[lv, b] = best
-                            part_unit[lv, b] = unit
-                ti.loop_config(serialize=True)
-                for _ in range(1):
-                    if u < count:
-                        t = t0 + u
-                        s = 0
-                        if ti.static(n_levels == 0):
-                            best0, s = ops.scan_argmin(w, ops.stimulus(x, t, M), 0, N)
-                        else:
-                            best, s = argmin_of_partials(part_min, part_unit, n_levels - 1, 0,
-                                                         levels[n_levels - 1])
-                        winners[t] = s
-                for j in range(N):
-                    if u < count:
-                        t = t0 + u
-                        s = winners[t]
-                        sg = sigma[t]
-                        d2 = lattice_d2(j, s)
-                        if d2 <= (trunc * sg) * (trunc * sg):
-                            ops.move_toward(w, j, ops.stimulus(x, t, D),
-                                            eps[t] * ti.exp(-0.5 * d2 / (sg * sg)))
-
+        # parallel mode: the blocked arg-min of eq. [1], then eq. [7] for all units
+        self._parallel = ParallelOnlineKernel(N, D, M, ops, ops.scan_argmin, lattice_d2,
+                                              make_neighborhood("gaussian"), trunc, unroll)
         self._train_serial = train_serial
-        self._train_parallel = train_parallel
-        self._part_min = None
-        self._part_unit = None
         self._h_row = None
 
     def train(self, w, x, sigma, eps, winners, t0: int, t1: int) -> None:
@@ -208,14 +141,7 @@ class SomKernel:
             self._train_serial(w, x, sigma, eps, winners, self._h_row, self._h_col,
                                self._col_index, t0, t1)
             return
-        if self._part_min is None:  # one row of partial minima per level
-            width = max(self._levels) if self._levels else 1
-            rows = max(len(self._levels), 1)
-            self._part_min = ti.ndarray(ti.f32, shape=(rows, width))
-            self._part_unit = ti.ndarray(ti.i32, shape=(rows, width))
-        for t in range(t0, t1, self.unroll):
-            self._train_parallel(w, x, sigma, eps, winners, self._part_min, self._part_unit,
-                                 t, min(self.unroll, t1 - t))
+        self._parallel.train(w, x, sigma, eps, winners, t0, t1)
 
 
 @lru_cache(maxsize=64)

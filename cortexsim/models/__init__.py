@@ -4,8 +4,9 @@ from .elastic_net import ElasticNet
 from .gng import GrowingNeuralGas
 from .local_linear import LocalLinearMap
 from .neural_gas import NeuralGas
+from .ng_regressor import NeuralGasRegressor
 from .som import SOM
 from .trn import TopologyRepresentingNetwork
 
 __all__ = ["SOM", "ElasticNet", "NeuralGas", "TopologyRepresentingNetwork", "GrowingNeuralGas",
-           "LocalLinearMap"]
+           "LocalLinearMap", "NeuralGasRegressor"]

@@ -23,50 +23,49 @@ observed displacement ``(dx, dy)``.  With exact displacements of a linear
 plant ``x = B y + c`` the second rule converges to ``B^{-1}``.
 
 Optionally (``aux_dim = E > 0``) each unit holds a further 1-D output, e.g. the
-gripper roll for grasping (Sarkar & Schulten 1995), a linear function of ``E``
-extra features ``e`` that do not take part in choosing the winner (e.g. the seen
-orientation of the object):
+gripper roll for grasping (Sarkar & Schulten 1995): :mod:`.local_linear_aux`.
 
-    r(x, e) = r_s + c_s . z_s,   z_s = (e, (x - w_s) / sigma_r),
-
-(the offset term only with ``aux_offset_scale = sigma_r > 0``; it lets the output
-vary across a unit's Voronoi cell), learned by the normalised Widrow-Hoff rule with
-the same cooperation weights ``h_k`` as the other outputs (and its own rate
-``eps_r(t)``), for an observed pair (z0, r0):
-
-    (r_k, c_k) <- (r_k, c_k) + eps_r(t) h_k (r0 - r_k - c_k . z0_k) (1, z0_k) / (1 + |z0_k|^2).
+The rules themselves are :mod:`.local_maps` (numpy, trial by trial: :meth:`learn`)
+and, for :meth:`fit` and :meth:`partial_fit` with rank cooperation, the Taichi kernel
+:mod:`cortexsim.kernels.local_linear` run by :mod:`.local_map_training`: the
+implementation :class:`cortexsim.NeuralGasRegressor` trains with.
 
 As a scikit-learn regressor, :meth:`LocalLinearMap.fit` learns y(x) from pairs
 (X, y): the first rule with (x0, y0) = (x, y), then the second with each unit's
 own displacement (dx, dy) = (x - w_k, y - theta_k), i.e. the normalised
 Widrow-Hoff rule on the local linear prediction error of eq. [2], followed by a
-neural gas step towards x.
+neural gas step towards x (and each theta_k shifted by A_k dw_k as w_k moves).
 """
 
 from __future__ import annotations
 
 import warnings
-from typing import Any, Sequence
+from typing import Sequence
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils.validation import check_is_fitted
 
 from ..errors import ConfigError
+from ..schedules import ExponentialSchedule
 from ..validation import (check_array, check_choice, check_init, check_int, check_number, check_optional_int,
                           check_schedule, check_seed)
-from .compat import renamed
+from .local_linear_aux import AuxiliaryOutput
+from .local_linear_state import LocalLinearState
+from .local_map_training import LocalMapSchedules, train_local_maps
+from .local_maps import (H_CUTOFF, correct_jacobians, correct_outputs, local_predictions, rank_weights,
+                         shift_outputs)
 from .neural_gas import NeuralGas
 from .persist import Persistent
 from .trn import TopologyRepresentingNetwork
 
 COOPERATION = ("rank", "graph", "none")
 
-# Weights below this are treated as zero: the update is skipped for those units.
-_H_CUTOFF = 1e-4
+# cooperation="none" in the kernel: a range so short that only the winner has weight >= H_CUTOFF
+WINNER_ONLY_RANGE = 1e-6
 
 
-class LocalLinearMap(RegressorMixin, Persistent, BaseEstimator):
+class LocalLinearMap(LocalLinearState, AuxiliaryOutput, RegressorMixin, Persistent, BaseEstimator):
     """Neural gas prototypes with per-unit output vectors and Jacobians.
 
     Parameters
@@ -250,10 +249,25 @@ class LocalLinearMap(RegressorMixin, Persistent, BaseEstimator):
         return self
 
     def _learn_rows(self, x: np.ndarray, y: np.ndarray) -> None:
-        for xk, yk in zip(x, y):
-            self._learn_pair(xk, yk)
-            self.adapt_prototypes(xk)
-            self.t_ += 1
+        """One fit step per row: the Taichi kernel (rank or no cooperation), else step by step in numpy."""
+        if self.cooperation == "graph":
+            for xk, yk in zip(x, y):
+                self._learn_pair(xk, yk)
+                self.adapt_prototypes(xk)
+                self.t_ += 1
+            return
+        gas = self.gas_
+        coop = self.coop_schedule_ if self.cooperation == "rank" else ExponentialSchedule(
+            WINNER_ONLY_RANGE, WINNER_ONLY_RANGE, self.n_steps)
+        schedules = LocalMapSchedules(coop, self.theta_schedule_, self.jacobian_schedule_, gas.lam_schedule_,
+                                      gas.epsilon_schedule_, normalise=True, delta=0.0, tol=gas.tol)
+        w, theta, jac = train_local_maps(self._centers, self.theta_, self.jacobian_, x, y, schedules, self.t_,
+                                         arch=self.arch, t0_gas=gas.t_)
+        gas.cluster_centers_ = w
+        gas.t_ += x.shape[0]
+        self.theta_, self.jacobian_ = theta.astype(np.float64), jac.astype(np.float64)
+        self._centers = gas.cluster_centers_.astype(np.float64)
+        self.t_ += x.shape[0]
 
     def _learn_pair(self, x: np.ndarray, y: np.ndarray) -> None:
         """The Widrow-Hoff rules of the module docstring for the observed pair (x, y), A_k with
@@ -261,14 +275,11 @@ class LocalLinearMap(RegressorMixin, Persistent, BaseEstimator):
         t = self.t_
         h = self.neighbourhood(x, float(self.coop_schedule_.values(t, t + 1)[0]))
         k = np.nonzero(h)[0]
-        dx = x - self._centers[k]                                              # (K, D)
-        err = y - self.theta_[k] - np.einsum("kmd,kd->km", self.jacobian_[k], dx)
-        self.theta_[k] += (float(self.theta_schedule_.values(t, t + 1)[0]) * h[k])[:, None] * err
-        err = y - self.theta_[k] - np.einsum("kmd,kd->km", self.jacobian_[k], dx)
-        n2 = np.einsum("kd,kd->k", dx, dx)
-        ok = n2 > 0
-        step = float(self.jacobian_schedule_.values(t, t + 1)[0]) * h[k][ok] / n2[ok]
-        self.jacobian_[k[ok]] += step[:, None, None] * err[ok][:, :, None] * dx[ok][:, None, :]
+        correct_outputs(self.theta_, self.jacobian_, self._centers, k, h[k], x, y,
+                        float(self.theta_schedule_.values(t, t + 1)[0]))
+        err = y - local_predictions(self.theta_, self.jacobian_, self._centers, k, x)
+        correct_jacobians(self.jacobian_, k, h[k], x - self._centers[k], err,
+                          float(self.jacobian_schedule_.values(t, t + 1)[0]))
 
     # ---------------------------------------------------------------- queries
     def nearest(self, x: np.ndarray, k: int = 1) -> np.ndarray:
@@ -298,33 +309,7 @@ class LocalLinearMap(RegressorMixin, Persistent, BaseEstimator):
 
     def _predict_one(self, x: np.ndarray, n_average: int) -> np.ndarray:
         idx = self.nearest(x, n_average)
-        x = np.asarray(x, np.float64)
-        local = self.theta_[idx] + np.einsum("kmd,kd->km", self.jacobian_[idx], x - self._centers[idx])
-        return local.mean(axis=0)
-
-    def _aux_features(self, features: np.ndarray) -> np.ndarray:
-        if not self.aux_dim:
-            raise ConfigError("aux_dim", "this map has no further output (aux_dim = 0)")
-        e = np.asarray(features, np.float64)
-        if e.shape != (self.aux_dim,):
-            raise ConfigError("features", f"need {self.aux_dim} extra features, got shape {e.shape}")
-        return e
-
-    def _aux_inputs(self, idx: np.ndarray, x: np.ndarray, e: np.ndarray) -> np.ndarray:
-        """z_k = (e, (x - w_k) / sigma_r) for the units idx, (K, E [+ D])."""
-        z = np.broadcast_to(e, (len(idx), self.aux_dim))
-        if self.aux_offset_scale > 0:
-            z = np.concatenate([z, (np.asarray(x, np.float64) - self._centers[idx]) / self.aux_offset_scale],
-                               axis=1)
-        return z
-
-    def predict_aux(self, x: np.ndarray, features: np.ndarray, n_average: int = 1) -> float:
-        """The further output ``r_s + c_s . z_s`` of the winner for input x (or the mean over the
-        ``n_average`` nearest units); ``features`` e do not take part in choosing them."""
-        e = self._aux_features(features)
-        idx = self.nearest(x, n_average)
-        z = self._aux_inputs(idx, x, e)
-        return float(np.mean(self.aux_theta_[idx] + np.einsum("ke,ke->k", self.aux_grad_[idx], z)))
+        return local_predictions(self.theta_, self.jacobian_, self._centers, idx, np.asarray(x, np.float64)).mean(axis=0)
 
     def local_jacobian(self, x: np.ndarray, n_average: int = 1) -> np.ndarray:
         """``A_s`` of the winner (or the mean over the ``n_average`` nearest), (M, D)."""
@@ -333,19 +318,16 @@ class LocalLinearMap(RegressorMixin, Persistent, BaseEstimator):
     def neighbourhood(self, x: np.ndarray, coop_range: float) -> np.ndarray:
         """Cooperation weights h_k for stimulus x: exp(-rank/lambda_c) or exp(-hops/lambda_c)."""
         self._check_ready()
-        d = np.sum((self._centers - np.asarray(x, np.float64)) ** 2, axis=1)
-        order = np.argsort(d, kind="stable")
+        x = np.asarray(x, np.float64)
+        if self.cooperation == "rank":
+            return rank_weights(self._centers, x, coop_range)
+        winner = int(self.nearest(x)[0])
         if self.cooperation == "none":
             h = np.zeros(self.n_units)
-            h[order[0]] = 1.0
+            h[winner] = 1.0
             return h
-        if self.cooperation == "rank":
-            dist = np.empty(self.n_units)
-            dist[order] = np.arange(self.n_units)
-        else:
-            dist = self._graph_hops(int(order[0]))
-        h = np.exp(-dist / coop_range)
-        h[h < _H_CUTOFF] = 0.0
+        h = np.exp(-self._graph_hops(winner) / coop_range)
+        h[h < H_CUTOFF] = 0.0
         return h
 
     def _graph_hops(self, source: int) -> np.ndarray:
@@ -365,7 +347,7 @@ class LocalLinearMap(RegressorMixin, Persistent, BaseEstimator):
         self._check_ready()
         self.gas_.partial_fit(np.asarray(x, np.float32)[None, :])
         new = self.gas_.cluster_centers_.astype(np.float64)
-        self.theta_ += np.einsum("kmd,kd->km", self.jacobian_, new - self._centers)
+        shift_outputs(self.theta_, self.jacobian_, new - self._centers)
         self._centers = new
 
     def learn(self, x: np.ndarray, x0: np.ndarray | None = None, y0: np.ndarray | None = None,
@@ -401,89 +383,17 @@ class LocalLinearMap(RegressorMixin, Persistent, BaseEstimator):
             n2 = float(dx @ dx)
             if n2 > 0 and np.all(np.isfinite(dx)) and np.all(np.isfinite(dy)):
                 err = dy - self.jacobian_[k] @ dx                       # (K, M)
-                self.jacobian_[k] += (eps_a * hk)[:, None, None] * err[:, :, None] * dx[None, None, :] / n2
+                correct_jacobians(self.jacobian_, k, hk, dx, err, eps_a)
         if x0 is not None and y0 is not None:
             x0, y0 = np.asarray(x0, np.float64), np.asarray(y0, np.float64)
             if np.all(np.isfinite(x0)) and np.all(np.isfinite(y0)):
-                pred = self.theta_[k] + np.einsum("kmd,kd->km", self.jacobian_[k], x0 - self._centers[k])
-                self.theta_[k] += (eps_t * hk)[:, None] * (y0 - pred)
+                correct_outputs(self.theta_, self.jacobian_, self._centers, k, hk, x0, y0, eps_t)
         if aux_features is not None and aux_target is not None:
-            e0, r0 = self._aux_features(aux_features), float(aux_target)
             xa = x if x0 is None else np.asarray(x0, np.float64)
-            if np.all(np.isfinite(e0)) and np.isfinite(r0) and np.all(np.isfinite(xa)):
-                eps_r = max(float(self.aux_schedule_.values(t, t + 1)[0]), rate_floor)
-                z = self._aux_inputs(k, xa, e0)                                   # (K, E [+ D])
-                err = r0 - self.aux_theta_[k] - np.einsum("ke,ke->k", self.aux_grad_[k], z)
-                step = eps_r * hk * err / (1.0 + np.einsum("ke,ke->k", z, z))
-                self.aux_theta_[k] += step
-                self.aux_grad_[k] += step[:, None] * z
+            eps_r = max(float(self.aux_schedule_.values(t, t + 1)[0]), rate_floor)
+            self._learn_aux(k, hk, xa, aux_features, aux_target, eps_r)
         if adapt:
             self.adapt_prototypes(x)
         if advance:
             self.t_ += 1
         return h
-
-    # ------------------------------------------------------------ persistence
-    def get_state(self) -> dict[str, Any]:
-        """Arrays and counters that restore this map exactly (see :meth:`set_state`)."""
-        self._check_ready()
-        gas = self.gas_.get_state()
-        state = {"theta": self.theta_.copy(), "jacobian": self.jacobian_.copy(), "t": int(self.t_),
-                 "gas_weights": gas["weights"], "gas_t": int(gas["t"]), "gas_seed": int(gas["seed"])}
-        if "edge_age" in gas:
-            state["gas_edge_age"] = gas["edge_age"]
-        if self.aux_dim:
-            state["aux_theta"], state["aux_grad"] = self.aux_theta_.copy(), self.aux_grad_.copy()
-        if self._single_output:
-            state["single_output"] = True
-        return state
-
-    def set_state(self, state: dict[str, Any]) -> None:
-        """Restore :meth:`get_state`'s output."""
-        th = np.asarray(state["theta"], np.float64)
-        jac = np.asarray(state["jacobian"], np.float64)
-        if th.ndim != 2 or jac.ndim != 3:
-            raise ConfigError("state", f"theta/jacobian must be (N, M) and (N, M, D), got {th.shape}/{jac.shape}")
-        self._prepare(jac.shape[2], th.shape[1])
-        if th.shape != (self.n_units, self.n_outputs_) or jac.shape[:2] != th.shape:
-            raise ConfigError("state", f"theta/jacobian shapes {th.shape}/{jac.shape} do not fit "
-                                       f"N={self.n_units}, M={self.n_outputs_}, D={self.n_features_in_}")
-        gas = {"weights": np.asarray(state["gas_weights"]), "t": int(state["gas_t"]),
-               "seed": int(state["gas_seed"]), "periods": np.zeros(self.n_features_in_)}
-        if "gas_edge_age" in state:
-            gas["edge_age"] = np.asarray(state["gas_edge_age"])
-        self.gas_ = self._new_gas("uniform")
-        self.gas_.set_state(gas)
-        if self.aux_dim:
-            if "aux_theta" not in state or "aux_grad" not in state:
-                raise ConfigError("state", f"this map has aux_dim={self.aux_dim} but the state has no "
-                                           "aux_theta/aux_grad")
-            r = np.asarray(state["aux_theta"], np.float64)
-            c = np.asarray(state["aux_grad"], np.float64)
-            if r.shape != (self.n_units,) or c.shape != (self.n_units, self._aux_width):
-                raise ConfigError("state", f"aux shapes {r.shape}/{c.shape} do not fit N={self.n_units}, "
-                                           f"E={self.aux_dim} (+D offsets if aux_offset_scale > 0)")
-            self.aux_theta_, self.aux_grad_ = r.copy(), c.copy()
-        self.theta_, self.jacobian_, self.t_ = th.copy(), jac.copy(), int(state["t"])
-        self._single_output = bool(state.get("single_output", False))
-        self._centers = self.gas_.cluster_centers_.astype(np.float64)
-
-    # ----------------------------------------------- deprecated old names
-    theta = renamed("theta_", "theta")
-    jacobian = renamed("jacobian_", "jacobian")
-    aux_theta = renamed("aux_theta_", "aux_theta")
-    aux_grad = renamed("aux_grad_", "aux_grad")
-    centers = renamed("centers_", "centers", writable=False)
-    gas = renamed("gas_", "gas", writable=False)
-    coop_schedule = renamed("coop_schedule_", "coop_schedule")
-    theta_schedule = renamed("theta_schedule_", "theta_schedule")
-    jacobian_schedule = renamed("jacobian_schedule_", "jacobian_schedule")
-    aux_schedule = renamed("aux_schedule_", "aux_schedule")
-
-    @property
-    def params(self) -> dict[str, Any]:
-        """Deprecated: the schedule parameters; use get_params()."""
-        warnings.warn("params is deprecated and will be removed in the next release; use get_params()",
-                      DeprecationWarning, stacklevel=2)
-        keys = ("lam", "epsilon", "coop_range", "theta_epsilon", "jacobian_epsilon", "lifetime", "aux_epsilon")
-        return {k: getattr(self, k) for k in keys}

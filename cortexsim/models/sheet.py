@@ -34,6 +34,7 @@ class SheetModel(ClusterMixin, TransformerMixin, OnlineModel):
     """
 
     _kind = "sheet"
+    _inits: tuple[str, ...] = INITS  # the named initialisations (the SOM adds some)
     _device_attrs = ("_w",)
     _compiled_attrs = ("_kernel",)
 
@@ -72,7 +73,7 @@ class SheetModel(ClusterMixin, TransformerMixin, OnlineModel):
         check_shape(self.shape)
         check_choice(self.topology, "topology", TOPOLOGIES)
         check_int(self.n_steps, "n_steps", 1)
-        check_init(self._init_rows(), INITS, self.n_units)
+        check_init(self._init_rows(), self._inits, self.n_units)
         check_optional_int(self.dim, "dim")
         check_int(self.chunk_size, "chunk_size", 1)
         check_periods(self.periods)
@@ -101,7 +102,7 @@ class SheetModel(ClusterMixin, TransformerMixin, OnlineModel):
 
     def _initial_weights(self, source: StimulusSource) -> np.ndarray:
         if not isinstance(self.init, str):
-            return check_init(self._init_rows(), INITS, self.n_units, self.n_features_in_)
+            return check_init(self._init_rows(), self._inits, self.n_units, self.n_features_in_)
         rng = np.random.default_rng([self.seed_, 1])
         lo, hi = (np.asarray(b, np.float64) for b in source.bounds())
         d = lo.shape[0]

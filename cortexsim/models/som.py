@@ -1,25 +1,44 @@
-"""The Kohonen self-organising map on a 2-D sheet (Schulten & Zeller eqs. [7]-[10])."""
+"""The Kohonen self-organising map on a 2-D sheet (Schulten & Zeller eqs. [7]-[10]),
+online or batch, on a rectangular or hexagonal lattice."""
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Iterator, Sequence
 
 import numpy as np
 
 from ..errors import ConfigError
+from ..features.base import ArraySource, StimulusSource
+from ..kernels.bmu import find_bmus
 from ..kernels.som import make_som_kernel
-from ..validation import check_number, check_optional_int, check_schedule
+from ..kernels.som_batch import make_batch_som_kernel
+from ..kernels.som_metrics import METRICS, find_bmus_metric, report
+from ..kernels.som_variants import NEIGHBORHOODS, make_som_variant_kernel
+from ..validation import check_array, check_choice, check_int, check_number, check_optional_int, check_schedule
 from .compat import renamed
-from .sheet import SheetModel
+from .lattice import LATTICES, check_lattice, unit_positions
+from .online import ProgressCallback
+from .sheet import INITS, SheetModel
+from .som_inspect import QUERY_CHUNK, SOMInspection
+
+ALGORITHMS = ("online", "batch")
+SOM_INITS = INITS + ("samples", "pca")
+INIT_SAMPLES = 4096  # samples drawn from a stimulus source to place "samples"/"pca" initial weights
 
 
-class SOM(SheetModel):
-    """Online Kohonen map of an H x W sheet.
+class SOM(SOMInspection, SheetModel):
+    """Kohonen map of an H x W sheet, trained online or in batch.
 
-    Each step presents one stimulus v, finds the winner s = argmin ||v - w_j||
-    and moves every unit by eq. [7], w_j += eps(t) h_js (v - w_j), with the
-    Gaussian neighbourhood h_js of eq. [9] on the sheet (a torus by default)
-    and the exponential schedules of eqs. [8] and [10].
+    Online (``algorithm="online"``): each step presents one stimulus v, finds
+    the winner s = argmin_j d(v, w_j) (eq. [1]) and moves every unit by
+    eq. [7], w_j += eps(t) h_js (v - w_j), with the neighbourhood h_js of
+    the lattice distance (Gaussian: eq. [9]) and the exponential schedules of
+    eqs. [8] and [10] over ``n_steps``.  Batch (``algorithm="batch"``,
+    Kohonen's batch map): each of ``n_epochs`` epochs finds the winners of all
+    samples against fixed weights, then sets every unit to the
+    neighbourhood-weighted mean w_j = sum_i h_{j s_i} x_i / sum_i h_{j s_i};
+    sigma then runs from sigma_i at the first epoch to sigma_f at the last
+    (epsilon is not used).
 
     Parameters
     ----------
@@ -30,29 +49,48 @@ class SOM(SheetModel):
         the shortest way round for distances and updates.  Taken from the
         stimulus source when None.
     sigma : neighbourhood width, a number (constant) or (sigma_i, sigma_f), in lattice units.
-    epsilon : learning rate, a number or (eps_i, eps_f).
+    epsilon : learning rate, a number or (eps_i, eps_f) (online only).
     n_steps : t_max, the number of online steps of :meth:`fit`.
     truncate : units farther than truncate*sigma from the winner are not updated
-        (largest neglected h: exp(-truncate^2/2), 3.4e-4 for the default 4).
-    init : ``"random"`` (uniform over the data's range), ``"retinotopic"``, or the initial
-        weights as an (H * W, D) or (H, W, D) array.
+        (Gaussian: largest neglected h exp(-truncate^2/2), 3.4e-4 for the default 4).
+    init : ``"random"`` (uniform over the data's range), ``"retinotopic"``,
+        ``"samples"`` (random data rows), ``"pca"`` (a grid on the plane of the
+        data's first two principal components, +-2 standard deviations, the first
+        along the sheet's longer side), or the initial weights as an
+        (H * W, D) or (H, W, D) array.
     random_state : seed (int) for the initial weights and the stimulus stream.
     arch : Taichi backend (``auto``, ``cpu``, ``cuda``, ``vulkan``, ``metal``).
-    kernel_mode : ``auto``, ``serial`` or ``parallel`` (see cortexsim.kernels).
+    kernel_mode : ``auto``, ``serial`` or ``parallel`` (see cortexsim.kernels; online only).
     n_match : only the first n_match input dimensions choose the winner; the
         remaining ones are *outputs* attached to each unit (e.g. the motor
         vector V_j of Schulten & Zeller eq. [6]) that eq. [7] moves towards the presented
-        values without their taking part in the match.  None: all dimensions.
+        values without their taking part in the match.  None: all dimensions (online only).
+    lattice : ``"rectangular"`` or ``"hexagonal"`` (odd rows shifted by half a unit; six
+        neighbours at distance 1; on a torus the height must be even).
+    neighborhood : ``"gaussian"`` (eq. [9]), ``"bubble"``, ``"triangle"`` or ``"mexican_hat"``
+        (:mod:`cortexsim.kernels.som_variants`).
+    metric : input distance of the winner search: ``"euclidean"``, ``"manhattan"`` or
+        ``"cosine"`` (no periodic dimensions).
+    algorithm : ``"online"`` or ``"batch"`` (array data, no periodic dimensions, no n_match).
+    n_epochs : epochs of batch training.
+
+    The default choices (rectangular, Gaussian, Euclidean, online) use the
+    factorised kernel of :mod:`cortexsim.kernels.som`; the others compile one
+    kernel per choice.  Determinism: the same seed, parameters and backend give
+    bit-identical weights (online, and batch, whose per-unit sums are gathered
+    without float atomics); serial and parallel modes and different backends
+    agree to float32 rounding.
 
     Attributes
     ----------
     weights_ : (H, W, D) float32, the prototypes w_j.
     labels_ : winner of each training row (after :meth:`fit` on an array).
     sigma_schedule_, epsilon_schedule_ : sigma(t) and eps(t) (eqs. [10], [8]).
-    t_ : online steps done.  seed_ : the random seed used.  n_features_in_ : D.
+    t_ : online steps done (batch: epochs done).  seed_ : the random seed used.  n_features_in_ : D.
     """
 
     _kind = "som"
+    _inits = SOM_INITS
 
     def __init__(self, shape: Sequence[int] = (32, 32), dim: int | None = None,
                  topology: str = "torus", periods: Sequence[float | None] | None = None,
@@ -60,7 +98,8 @@ class SOM(SheetModel):
                  epsilon: float | Sequence[float] = (0.5, 0.01), n_steps: int = 100_000,
                  truncate: float = 4.0, init: str | np.ndarray = "random", random_state: int | None = None,
                  arch: str | None = None, kernel_mode: str = "auto", chunk_size: int = 65_536,
-                 n_match: int | None = None):
+                 n_match: int | None = None, lattice: str = "rectangular", neighborhood: str = "gaussian",
+                 metric: str = "euclidean", algorithm: str = "online", n_epochs: int = 10):
         super().__init__(shape=shape, dim=dim, topology=topology, periods=periods, n_steps=n_steps,
                          init=init, random_state=random_state, arch=arch, kernel_mode=kernel_mode,
                          chunk_size=chunk_size)
@@ -68,12 +107,27 @@ class SOM(SheetModel):
         self.epsilon = epsilon
         self.truncate = truncate
         self.n_match = n_match
+        self.lattice = lattice
+        self.neighborhood = neighborhood
+        self.metric = metric
+        self.algorithm = algorithm
+        self.n_epochs = n_epochs
 
     def _validate_params(self) -> None:
         super()._validate_params()
         check_optional_int(self.n_match, "n_match")
         check_number(self.truncate, "truncate", 0.0, low_open=True)
-        self.sigma_schedule_ = check_schedule(self.sigma, "sigma", self.n_steps)
+        check_choice(self.lattice, "lattice", LATTICES)
+        check_lattice(self.lattice, self.shape, self.torus)
+        check_choice(self.neighborhood, "neighborhood", NEIGHBORHOODS)
+        check_choice(self.metric, "metric", METRICS)
+        check_choice(self.algorithm, "algorithm", ALGORITHMS)
+        check_int(self.n_epochs, "n_epochs", 1)
+        if self.algorithm == "batch" and self.n_match is not None:
+            raise ConfigError("n_match", "is for online training; batch training matches all dimensions")
+        # batch: sigma_i at epoch 0, sigma_f at the last epoch
+        steps = max(self.n_epochs - 1, 1) if self.algorithm == "batch" else self.n_steps
+        self.sigma_schedule_ = check_schedule(self.sigma, "sigma", steps)
         self.epsilon_schedule_ = check_schedule(self.epsilon, "epsilon", self.n_steps, high=1.0)
 
     sigma_schedule = renamed("sigma_schedule_", "sigma_schedule")
@@ -82,16 +136,103 @@ class SOM(SheetModel):
     def _matched_dims(self) -> int:
         return self.n_features_in_ if self.n_match is None else self.n_match
 
+    @property
+    def _is_default_rule(self) -> bool:
+        return (self.lattice, self.neighborhood, self.metric) == ("rectangular", "gaussian", "euclidean")
+
     def _build_kernel(self) -> None:
         if self.n_match is not None and self.n_match > self.n_features_in_:
             raise ConfigError("n_match", f"must be at most the input dimension {self.n_features_in_}, got {self.n_match}")
-        self._kernel = make_som_kernel(self.shape[0], self.shape[1], self.n_features_in_,
-                                       self._periods, self.torus, self._mode, float(self.truncate),
-                                       n_match=self.n_match)
+        periodic = any(p > 0 for p in self._periods)
+        if self.metric == "cosine" and periodic:
+            raise ConfigError("metric", "cosine distance has no meaning on periodic input dimensions; "
+                                        "use euclidean or manhattan")
+        h, w = self.shape
+        if self.algorithm == "batch":
+            if periodic:
+                raise ConfigError("algorithm", "batch training averages samples, which periodic input "
+                                               "dimensions do not allow; use algorithm='online'")
+            self._kernel = make_batch_som_kernel(h, w, self.n_features_in_, self._periods, self.torus,
+                                                 self.lattice, self.neighborhood, self.metric, float(self.truncate))
+        elif self._is_default_rule:
+            self._kernel = make_som_kernel(h, w, self.n_features_in_, self._periods, self.torus, self._mode,
+                                           float(self.truncate), n_match=self.n_match)
+        else:
+            self._kernel = make_som_variant_kernel(h, w, self.n_features_in_, self._periods, self.torus,
+                                                   self.lattice, self.neighborhood, self.metric, self._mode,
+                                                   float(self.truncate), n_match=self.n_match)
+
+    # ------------------------------------------------------------ initialisation
+    def _initial_weights(self, source: StimulusSource) -> np.ndarray:
+        if not isinstance(self.init, str) or self.init not in ("samples", "pca"):
+            return super()._initial_weights(source)
+        rng = np.random.default_rng([self.seed_, 1])
+        data = source.data if isinstance(source, ArraySource) else \
+            check_array(source.sample(INIT_SAMPLES, rng), "stimuli", self.n_features_in_)
+        if self.init == "samples":
+            rows = rng.choice(data.shape[0], self.n_units, replace=data.shape[0] < self.n_units)
+            return np.ascontiguousarray(data[rows], np.float32)
+        return self._pca_weights(np.asarray(data, np.float64))
+
+    def _pca_weights(self, data: np.ndarray) -> np.ndarray:
+        """Units on a grid in the plane of the first two principal components (+-2 s.d.)."""
+        mean = data.mean(axis=0)
+        cov = np.atleast_2d(np.cov(data - mean, rowvar=False))
+        vals, vecs = np.linalg.eigh(cov)
+        order = np.argsort(vals)[::-1]
+        sd = np.sqrt(np.maximum(vals[order], 0.0))
+        pc = vecs[:, order].T * sd[:, None]  # principal axes scaled by their standard deviation
+        if pc.shape[0] < 2:
+            pc = np.vstack([pc, np.zeros_like(pc)])
+        pos = unit_positions(self.shape, self.lattice)
+        span = np.ptp(pos, axis=0)
+        coord = np.where(span > 0, 2 * (pos - pos.min(axis=0)) / np.where(span > 0, span, 1) - 1, 0.0)
+        long_axis, short_axis = (0, 1) if self.shape[1] >= self.shape[0] else (1, 0)
+        w = mean + 2 * (coord[:, long_axis, None] * pc[0] + coord[:, short_axis, None] * pc[1])
+        return w.astype(np.float32)
+
+    # ------------------------------------------------------------------ training
+    def _train(self, source: StimulusSource, progress: ProgressCallback | None) -> None:
+        if self.algorithm == "online":
+            return super()._train(source, progress)
+        if not isinstance(source, ArraySource):
+            raise ConfigError("X", "batch training needs an array of samples; use algorithm='online' "
+                                   "for a stimulus source")
+        self._train_batch(source.data, self.n_epochs, progress)
+
+    def _train_batch(self, x: np.ndarray, epochs: int, progress: ProgressCallback | None = None) -> None:
+        import taichi as ti
+
+        x = np.ascontiguousarray(x, np.float32)
+        xd = ti.ndarray(ti.f32, shape=x.shape)
+        xd.from_numpy(x)
+        target = self.t_ + epochs
+        while self.t_ < target:
+            sg = float(self.sigma_schedule_.values(self.t_, self.t_ + 1)[0])
+            self.last_winners_ = self._kernel.epoch(self._w, x, xd, sg)
+            self.t_ += 1
+            if progress is not None:
+                progress(self.t_, target)
+
+    def partial_fit(self, X: np.ndarray, y: None = None) -> "SOM":
+        """Online: present the rows of ``X`` in order, one step each.  Batch: one epoch
+        over ``X``, continuing the sigma schedule.  The first call initialises."""
+        if self.algorithm == "online":
+            return super().partial_fit(X, y)
+        if not self.__sklearn_is_fitted__():
+            self._reset()
+            x = check_array(X)
+            self._begin(ArraySource(x, self.periods))
+        else:
+            x = check_array(X, n_features=self.n_features_in_)
+        self._train_batch(x, 1)
+        return self
 
     def _present(self, x: np.ndarray, t0: int) -> None:
         import taichi as ti
 
+        if self.algorithm == "batch":
+            raise ConfigError("algorithm", "online steps need algorithm='online'; batch trains by epochs")
         n = x.shape[0]
         sig = self.sigma_schedule_.values(t0, t0 + n)
         eps = self.epsilon_schedule_.values(t0, t0 + n)
@@ -104,3 +245,33 @@ class SOM(SheetModel):
         win = ti.ndarray(ti.i32, shape=(n,))
         self._kernel.train(self._w, xs, s_nd, e_nd, win, 0, n)
         self.last_winners_ = win.to_numpy()
+
+    # ------------------------------------------------------------------- queries
+    def _compared_chunks(self, X) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Winner search (eq. [1], the model's metric) on the matched dimensions, one chunk of
+        QUERY_CHUNK rows of X at a time: (first, second, compared distance; squared if Euclidean)."""
+        self._check_fitted()
+        m = self._matched_dims()
+        widths = sorted({m, self.n_features_in_})
+        if not hasattr(X, "shape") or not hasattr(X, "__getitem__"):
+            X = check_array(X, n_features=widths)
+        w = self._w.to_numpy()[:, :m]
+        per = self._periods[:m]
+        for i in range(0, max(len(X), 1), QUERY_CHUNK):
+            x = check_array(X[i:i + QUERY_CHUNK], n_features=widths)[:, :m]
+            if self.metric == "euclidean":
+                yield find_bmus(w, x, per)
+            else:
+                yield find_bmus_metric(w, x, per, self.metric)
+
+    def _bmu_chunks(self, X) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """(first, second, distance d(v, w_first)) per chunk of rows of X."""
+        for first, second, compared in self._compared_chunks(X):
+            yield first, second, report(self.metric, compared)
+
+    def _bmus(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(first, second, compared distance) of every row of X."""
+        parts = list(self._compared_chunks(X))
+        if len(parts) == 1:
+            return parts[0]
+        return tuple(np.concatenate(p) for p in zip(*parts))
