@@ -57,6 +57,13 @@ CONTROLLER_SCHEMAS: dict[str, dict[str, Field]] = {
                                       doc="cooperation range of continued learning during use"),
         "n_average": Field(int, default=1, check=lambda n: n >= 1, describe=">= 1",
                            doc="units whose motor responses are averaged after training"),
+        "correction_jacobian": Field(str, default="target", choices=("target", "current"),
+                                     doc="whose Jacobian drives the corrections: the units nearest the "
+                                         "target (eq. [3] as published) or those nearest the gripper's "
+                                         "current position, re-ranked after every correction"),
+        "correction_average": Field(int, default=0, check=lambda n: n >= 0, describe=">= 0 (0: n_average)",
+                                    doc="units whose Jacobians are averaged for the corrections "
+                                        "(0: the movement's n_average)"),
         "correction_gain": Field(float, default=1.0, check=lambda x: 0 < x <= 1, describe="in (0, 1]",
                                  doc="fraction of eq. [3]'s correction applied per step"),
         "backtrack": Field(bool, default=False,
@@ -142,6 +149,11 @@ def load_settings(path: str | Path | dict[str, Any]) -> dict[str, Any]:
     arm["drift"]["aging_rate"] = out["arm"]["aging_rate"]
     arm["drift"]["aging_spread"] = out["arm"]["aging_spread"]
     _check_workspace(out["workspace"], arm)
+    if kind == "trn":
+        c = out["controller"]
+        for key in ("n_average", "correction_average"):
+            if c[key] > c["n_units"]:
+                raise ConfigError(f"controller.{key}", f"must be at most n_units ({c['n_units']}), got {c[key]}")
     if kind == "kohonen":
         h, w = out["controller"]["shape"]
         # sensory vector: 4 camera coordinates, the joint angles and the commands (at most 14)

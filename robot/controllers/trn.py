@@ -9,9 +9,12 @@ the feedback iteration of eq. [3],
 
     theta_n = theta_{n-1} + A_s (u - v_{n-1}),   v_n = v(theta_n),
 
-for a few corrective steps.  A learning trial makes the coarse move, one
-correction (plus exploratory noise, so that the displacements span all
-directions while the Jacobians are still poor), and teaches the map the
+for a few corrective steps.  ``A_s`` of the corrections is by default the target's
+(as published); ``correction_jacobian = "current"`` takes it from the units nearest the
+gripper's observed position ``v_{n-1}`` instead, re-ranked every step (issue 16: near a
+fold of the arm's inverse the target's units linearize another branch).
+A learning trial makes the coarse move, one correction (plus exploratory noise, so
+that the displacements span all directions while the Jacobians are still poor), and teaches the map the
 observed pair ``(v_1, theta_1)`` and displacement ``(v_1 - v_0, theta_1 - theta_0)``.
 """
 
@@ -91,7 +94,10 @@ class TRNController(Policy):
         gain = c.get("correction_gain", 1.0)
         backtrack = c.get("backtrack", False)
         u = np.asarray(target_px, np.float64)
-        jac = self.map.local_jacobian(u, k)
+        # Files saved before these settings existed lack them: today's behaviour.
+        at_current = c.get("correction_jacobian", "target") == "current"
+        k_corr = c.get("correction_average", 0) or k
+        jac = self.map.local_jacobian(u, k_corr)
         coarse = self.map.predict(u[None, :], k)[0] + self.bias
         theta, obs = yield coarse
         if not obs.visible:
@@ -103,6 +109,10 @@ class TRNController(Policy):
         for _ in range(n_corr):
             if not obs.visible or err <= c["tolerance_px"]:
                 break
+            if at_current:
+                # Near a fold of the arm's inverse the target's units linearize the wrong
+                # branch; the units where the gripper now is linearize the one it is on.
+                jac = self.correction_jacobian(u, obs.pixels, k_corr)
             new_theta, new_obs = yield theta + gain * (jac @ (u - obs.pixels))
             prev_err, err = err, out.record(new_theta, new_obs, u)
             if backtrack and err > prev_err + OVERSHOOT_PX:
@@ -118,9 +128,12 @@ class TRNController(Policy):
                                    coop_range=c["continued_coop_range"],
                                    rate_floor=c.get("continued_rate_floor", 0.0))
             theta, obs = new_theta, new_obs
-        if backtrack and out.errors_px and np.isfinite(err):
+        # With the current position's Jacobian a step may come from a poorly trained unit at the
+        # edge of the view and lose the gripper: then go back to the best command as well.
+        lost = at_current and not np.isfinite(err) and bool(np.isfinite(out.errors_px).any())
+        if backtrack and out.errors_px and (np.isfinite(err) or lost):
             best = int(np.nanargmin(out.errors_px))
-            if err > out.errors_px[best] + RETURN_MARGIN_PX:
+            if lost or err > out.errors_px[best] + RETURN_MARGIN_PX:
                 # Corrections made it worse: go back to the best command seen (hysteresis
                 # makes the return approximate).
                 theta, obs = yield out.commands[best]
@@ -134,6 +147,18 @@ class TRNController(Policy):
             self.map.learn(u, x0=obs.pixels if obs.visible else None, y0=theta - self.bias,
                            coop_range=c["continued_coop_range"], rate_floor=c.get("continued_rate_floor", 0.0))
         return out
+
+    def correction_jacobian(self, target_px: np.ndarray, current_px: np.ndarray | None, k: int) -> np.ndarray:
+        """The Jacobian of a correction step of eq. [3], (M, 4).
+
+        ``correction_jacobian = "target"``: A = mean of A_s over the k units nearest the
+        target u (Schulten & Zeller eq. [3]); ``"current"``: over the k units nearest the
+        gripper's observed position v_{n-1} (re-ranked every step), the local linearization
+        of the branch of the inverse the arm is on.
+        """
+        where = self.settings["controller"].get("correction_jacobian", "target")
+        x = target_px if where == "target" or current_px is None else current_px
+        return self.map.local_jacobian(np.asarray(x, np.float64), k)
 
     def train_trial(self, plant: ArmPlant, target_px: np.ndarray, rng: np.random.Generator) -> Reach:
         """Coarse move + exploratory corrections (eq. [3] plus noise), then Widrow-Hoff updates.
