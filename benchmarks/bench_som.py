@@ -1,4 +1,4 @@
-"""Online-SOM throughput: cortexsim against MiniSom and somoclu, measured in one run.
+"""Online-SOM throughput: cortexsim against MiniSom, numbasom and somoclu, measured in one run.
 
 Work: a sheet of H x W units learns 5-D uniform inputs; sigma and epsilon
 decay exponentially (eqs. [8], [10]) from sigma_i = max(H, W)/8 to 1 and from
@@ -15,16 +15,24 @@ MiniSom and somoclu are slow on the large sheet: they run fewer steps there
 (the column "steps"), and their rate is steps per second over the steps run.
 somoclu is a batch SOM: it processes the same number of samples (10 epochs
 over a tenth of them); its rate is sample presentations per second.
+numbasom (numba, one thread) has its own fixed schedule (it cannot take the
+one above) and scans every unit in both the winner search and the update, so
+its rate hardly depends on the schedule; its data rows are drawn at random.
+``cortexsim:cpu:dual`` is the two-thread exact online kernel
+(``kernel_mode="dual"``, :mod:`cortexsim.kernels.som_two_core`); the machine
+must have two cores free for it to pay.
 
 Batch SOM (``--batch``; Kohonen's batch map, cortexsim ``algorithm="batch"``):
 the same samples and epochs for cortexsim, intrasom and somoclu (Gaussian
 neighbourhood, radius from max(H, W)/8 to 1 over the epochs, random initial
-weights); the rate is samples x epochs per second.  intrasom is timed in its
+weights); the rate is samples x epochs per second.  cortexsim is timed in
+``fit`` (its epochs, then the winners of the training rows, ``labels_``), after
+compiling on a small fit.  intrasom is timed in its
 ``train`` (epochs - 1 rough epochs, then 1 fine-tuning epoch at the final
 radius, after ``SOMFactory.build``), run in a temporary folder because it
 writes result files into the working directory.
 
-Peers: ``pip install minisom`` and ``pip install --no-build-isolation somoclu``
+Peers: ``pip install minisom numbasom`` and ``pip install --no-build-isolation somoclu``
 (somoclu builds from source and needs numpy and wheel present at build time;
 on a machine with ``nvcc`` but no cuBLAS, take nvcc off PATH for that install
 or its CUDA build fails and leaves somoclu unable to train).
@@ -36,15 +44,17 @@ import argparse
 import json
 import os
 import resource
-import subprocess
 import sys
 import time
 
 import numpy as np
 
+from bench_worker import run_worker  # the sibling module: benchmarks run as scripts
+
 SIZES = {"64x64": (64, 64, 100_000), "256x256": (256, 256, 20_000)}
 BATCH = {"samples": 20_000, "epochs": 10}
 PEER_STEPS = {"64x64": 20_000, "256x256": 1_000}
+NUMBASOM_STEPS = {"64x64": 25_000, "256x256": 2_000}
 
 
 def _data(n: int, seed: int = 0) -> np.ndarray:
@@ -98,6 +108,23 @@ def worker(impl: str, h: int, w: int, steps: int) -> dict:
         m.train(x, steps, random_order=False)
         dt = time.perf_counter() - t
         out["qe"] = float(m.quantization_error(_data(2000, 1)))
+    elif impl == "numbasom":
+        import contextlib
+        import io
+
+        try:
+            from numbasom import SOM as NumbaSOM
+        except ImportError:
+            raise SystemExit("numbasom is not installed (pip install numbasom); skipped")
+        m = NumbaSOM(som_size=(h, w), is_torus=False)
+        with contextlib.redirect_stdout(io.StringIO()):  # it prints its timings
+            m.train(x[:64], 10)  # numba compiles (or loads its cache) outside the timing
+            t = time.perf_counter()
+            lattice = m.train(x, steps)
+            dt = time.perf_counter() - t
+        cb = np.asarray(lattice, np.float64).reshape(-1, 5)
+        xe = _data(2000, 1)
+        out["qe"] = float(np.sqrt(((xe[:, None] - cb[None]) ** 2).sum(-1).min(1)).mean())
     elif impl == "somoclu":
         import somoclu
 
@@ -181,7 +208,7 @@ def batch_table(archs: list[str], quick: bool, timeout: float) -> None:
     n = BATCH["samples"] // (10 if quick else 1)
     results = {}
     for impl in [f"batch-cortexsim:{a}" for a in archs] + ["batch-intrasom", "batch-somoclu"]:
-        res = run_worker(impl, 64, 64, n, timeout)
+        res = run_worker(__file__, impl, 64, 64, n, timeout)
         results[impl] = res
         print(f"  measured 64x64 {impl}: " + (f"{res['rate']:,.0f} samples/s" if "rate" in res else res["error"]),
               flush=True)
@@ -195,17 +222,6 @@ def batch_table(archs: list[str], quick: bool, timeout: float) -> None:
             continue
         vs = f"{r['rate'] / best:.1f}" if best else "-"
         print(f"{impl:<24} {r['rate']:>12,.0f} {vs:>12} {r.get('qe', float('nan')):>8.4f}")
-
-
-def run_worker(impl: str, h: int, w: int, steps: int, timeout: float) -> dict:
-    cmd = [sys.executable, __file__, "--worker", impl, str(h), str(w), str(steps)]
-    try:
-        r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return {"impl": impl, "error": f"timed out after {timeout:.0f} s"}
-    if r.returncode != 0:
-        return {"impl": impl, "error": (r.stderr.strip().splitlines() or ["failed"])[-1]}
-    return json.loads(r.stdout.strip().splitlines()[-1])
 
 
 def main() -> None:
@@ -233,7 +249,7 @@ def main() -> None:
     if args.batch_only:
         batch_table(archs, args.quick, args.timeout)
         return
-    base = run_worker("baseline", 1, 1, 1, args.timeout)["maxrss_kb"]
+    base = run_worker(__file__, "baseline", 1, 1, 1, args.timeout)["maxrss_kb"]
     rows = []
     for size in args.sizes.split(","):
         h, w, steps = SIZES[size]
@@ -242,30 +258,35 @@ def main() -> None:
             steps, peer_steps = steps // 10, max(peer_steps // 10, 100)
         impls = [(f"cortexsim:{a}:auto", steps) for a in archs]
         if "cpu" in archs:
-            impls.append(("cortexsim:cpu:parallel", steps // 4))
-        impls += [("minisom", peer_steps), ("somoclu", peer_steps if size == "256x256" else steps)]
+            impls += [("cortexsim:cpu:dual", steps), ("cortexsim:cpu:parallel", steps // 4)]
+        numba_steps = NUMBASOM_STEPS[size] // (10 if args.quick else 1)
+        impls += [("minisom", peer_steps), ("numbasom", numba_steps),
+                  ("somoclu", peer_steps if size == "256x256" else steps)]
         results = {}
         for impl, n in impls:
-            res = run_worker(impl, h, w, n, args.timeout)
+            res = run_worker(__file__, impl, h, w, n, args.timeout)
             results[impl] = res
             rows.append((size, res))
             print(f"  measured {size} {impl}: " + (f"{res['rate']:,.0f} steps/s" if "rate" in res else res["error"]),
                   flush=True)
         ms = results.get("minisom", {}).get("rate")
+        nb = results.get("numbasom", {}).get("rate")
         for impl, res in results.items():
             res["vs_minisom"] = res["rate"] / ms if ms and "rate" in res else None
+            res["vs_numbasom"] = res["rate"] / nb if nb and "rate" in res else None
             res["bytes_per_unit"] = max(res.get("maxrss_kb", base) - base, 0) * 1024 / (h * w) if "rate" in res else None
 
     print()
     print(f"{'sheet':>8} {'implementation':<24} {'steps':>8} {'steps/s':>12} {'x MiniSom':>10} "
-          f"{'q.error':>8} {'B/unit':>8}")
+          f"{'x numbasom':>10} {'q.error':>8} {'B/unit':>8}")
     for size, r in rows:
         if "rate" not in r:
             print(f"{size:>8} {r['impl']:<24} {'':>8} {'— ' + r['error']}")
             continue
         vs = f"{r['vs_minisom']:.1f}" if r.get("vs_minisom") else "-"
+        vn = f"{r['vs_numbasom']:.1f}" if r.get("vs_numbasom") else "-"
         bpu = f"{r['bytes_per_unit']:.0f}" if r.get("bytes_per_unit") is not None else "-"
-        print(f"{size:>8} {r['impl']:<24} {r['steps']:>8} {r['rate']:>12,.0f} {vs:>10} "
+        print(f"{size:>8} {r['impl']:<24} {r['steps']:>8} {r['rate']:>12,.0f} {vs:>10} {vn:>10} "
               f"{r.get('qe', float('nan')):>8.4f} {bpu:>8}")
     if args.batch:
         batch_table(archs, args.quick, args.timeout)

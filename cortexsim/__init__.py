@@ -22,6 +22,7 @@ _LAZY = {
     "GrowingNeuralGas": ("cortexsim.models.gng", "GrowingNeuralGas"),
     "LocalLinearMap": ("cortexsim.models.local_linear", "LocalLinearMap"),
     "NeuralGasRegressor": ("cortexsim.models.ng_regressor", "NeuralGasRegressor"),
+    "GCAL": ("cortexsim.models.gcal", "GCAL"),
     "CorticalFeatures": ("cortexsim.features.cortical", "CorticalFeatures"),
 }
 

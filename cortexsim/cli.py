@@ -100,9 +100,12 @@ def _report(run_dir: Path) -> None:
 
     info = json.loads((run_dir / "run.json").read_text())
     m = info.get("final_metrics") or {}
+    if "quantization_error" in m or not m:
+        measures = f"quantization error {m.get('quantization_error')}, topographic error {m.get('topographic_error')}"
+    else:  # GCAL: its measured map
+        measures = ", ".join(f"{k} {v}" for k, v in m.items() if k not in ("step", "elapsed_s"))
     print(f"run complete: {run_dir}  (arch {info['arch']}, seed {info['seed']}, {info['step']} steps, "
-          f"{info['elapsed_s']:.1f} s; quantization error {m.get('quantization_error')}, "
-          f"topographic error {m.get('topographic_error')})")
+          f"{info['elapsed_s']:.1f} s; {measures})")
     print(f"figure: {run_dir / 'map.png'}")
 
 

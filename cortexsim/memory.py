@@ -8,7 +8,11 @@ failing deep inside Taichi or numpy).
 The estimate is the peak of what the code allocates, not every temporary: per
 unit and input dimension a float32 weight on the compute device, and on the
 host the float64 uniform draw of the initial weights and its float32 copy; a
-graph adds its dense (N, N) edge-age matrix.
+graph adds its edge storage: the TRN's adjacency slots (neighbour index and age,
+int32, per slot, and a degree per unit: N (8 S + 4) bytes, on the device and
+once more on the host while they are filled), or a dense (N, N) edge-age matrix.
+Slots grow (doubling S) only where a unit's degree needs more; the estimate is
+the allocation's.
 """
 
 from __future__ import annotations
@@ -26,6 +30,10 @@ from .errors import ConfigError
 HOST_BYTES_PER_WEIGHT = 8 + 4 + 4
 #: Device bytes per unit and dimension: the float32 weights.
 DEVICE_BYTES_PER_WEIGHT = 4
+#: Adjacency slots per unit at allocation (cortexsim.kernels.chl_graph.INITIAL_SLOTS).
+GRAPH_SLOTS = 16
+#: Bytes per unit of the adjacency slots: neighbour and age (int32 each) per slot, the degree.
+GRAPH_BYTES_PER_UNIT = 8 * GRAPH_SLOTS + 4
 
 
 def host_memory_bytes() -> int | None:
@@ -78,26 +86,30 @@ def format_bytes(n: float) -> str:
     return f"{int(n)} B"
 
 
-def map_bytes(n_units: int, dim: int, n_edges_matrix: int = 0, edge_bytes: int = 4) -> tuple[int, int]:
+def map_bytes(n_units: int, dim: int, n_edges_matrix: int = 0, edge_bytes: int = 4,
+              n_graph_units: int = 0) -> tuple[int, int]:
     """(host, device) bytes a map of ``n_units`` x ``dim`` weights needs at its peak.
 
-    ``n_edges_matrix``: side of a dense edge matrix (the TRN's ages; 0: none),
-    ``edge_bytes`` its entry size.
+    ``n_edges_matrix``: side of a dense edge matrix (0: none), ``edge_bytes``
+    its entry size; ``n_graph_units``: units of adjacency slots (the TRN's
+    default storage; 0: none).
     """
     weights = n_units * dim
     edges = n_edges_matrix * n_edges_matrix * edge_bytes
-    return weights * HOST_BYTES_PER_WEIGHT + edges, weights * DEVICE_BYTES_PER_WEIGHT + edges
+    slots = n_graph_units * GRAPH_BYTES_PER_UNIT
+    return (weights * HOST_BYTES_PER_WEIGHT + edges + 2 * slots,
+            weights * DEVICE_BYTES_PER_WEIGHT + edges + slots)
 
 
 def check_map_memory(field: str, what: str, n_units: int, dim: int, arch: str | None = None,
-                     n_edges_matrix: int = 0, edge_bytes: int = 4) -> None:
+                     n_edges_matrix: int = 0, edge_bytes: int = 4, n_graph_units: int = 0) -> None:
     """Refuse a map that cannot fit this machine's memory, naming ``field``.
 
     ``what`` describes the map for the message, e.g. ``"200000 x 200000 units"``;
     ``arch`` is the Taichi backend (``"cuda"``, or ``"auto"`` where an NVIDIA
     GPU would be taken, also checks the GPU's memory).
     """
-    host, device = map_bytes(n_units, dim, n_edges_matrix, edge_bytes)
+    host, device = map_bytes(n_units, dim, n_edges_matrix, edge_bytes, n_graph_units)
     have = host_memory_bytes()
     if have is not None and host > have:
         raise ConfigError(field, f"{what} x {dim} dims needs {format_bytes(host)} of memory; "

@@ -14,6 +14,8 @@ from typing import Any
 from .backend import ARCH_NAMES
 from .config import Field, load_toml, non_negative, positive, validate
 from .errors import ConfigError
+from .gcal_preset import SCHEMA as GCAL_SCHEMA
+from .gcal_preset import check_gcal
 from .kernels.modes import MODES
 from .memory import check_map_memory
 
@@ -60,7 +62,7 @@ SCHEMA = {
     "experiment": {
         "name": Field(str, "run", check=_run_name, describe="a non-empty name without / \\ : or control characters",
                       doc="name of the experiment"),
-        "model": Field(str, "som", choices=("som", "elastic_net")),
+        "model": Field(str, "som", choices=("som", "elastic_net", "gcal")),
         "seed": Field(int, 0, check=non_negative, describe="an integer >= 0"),
         "arch": Field(str, "cpu", choices=ARCH_NAMES),
     },
@@ -104,6 +106,8 @@ SCHEMA = {
                        describe="a number in (0, 1] or [initial, final] in (0, 1]"),
         "beta": Field(float, 0.5, check=non_negative, describe=">= 0"),
     },
+    # model = "gcal": Stevens, Law, Antolik & Bednar (2013); train.n_steps counts its iterations
+    "gcal": GCAL_SCHEMA,
     "output": {
         "checkpoint_every": Field(int, 100_000, check=lambda v: v >= 1, describe="an integer >= 1 (steps)"),
         "snapshot_every": Field(int, 100_000, check=lambda v: v >= 1, describe="an integer >= 1 (steps)"),
@@ -134,6 +138,7 @@ def validate_preset(data: dict[str, Any]) -> dict[str, Any]:
                           f"allowed: up to {4 * max(h, w)}")
     if cfg["experiment"]["model"] == "elastic_net":
         _check_tension(cfg["elastic_net"])
+    check_gcal(cfg)  # fills the [gcal] table's model-dependent defaults for every model; checks it for GCAL
     return cfg
 
 

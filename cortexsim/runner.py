@@ -9,6 +9,11 @@ Run folder layout (also in README.md, "The main job"):
     snapshots/weights_<step>.npz   periodic weights (H, W, D)
     weights.npz         final weights (H, W, D) with provenance in its `meta`
     map.png             orientation preference (colour), selectivity (brightness), OD borders
+
+A GCAL run (``experiment.model = "gcal"``, :mod:`cortexsim.gcal_run`) writes the same
+files, with its own metrics columns (step, mean_activity, mean_threshold, selectivity,
+rho, elapsed_s), snapshots of its map measured with sine gratings (preference,
+selectivity, threshold), its afferent fields in weights.npz, and orientation_map.npz.
     .cortexsim.lock     locked while a process trains here (cortexsim.io.folder_lock)
 
 Every file is written atomically; an interrupted run loses at most the steps
@@ -53,6 +58,10 @@ class RunInterrupted(CortexsimError):
 
 def build_source(cfg: dict[str, Any]):
     """The stimulus source a preset's [features] table describes."""
+    if cfg["experiment"]["model"] == "gcal":
+        from .gcal_run import build_gcal_source
+
+        return build_gcal_source(cfg)
     f = cfg["features"]
     if f["kind"] == "images":
         from .features.images import ImageFeatures
@@ -70,6 +79,10 @@ def build_model(cfg: dict[str, Any]):
     from .models import SOM, ElasticNet
 
     e, s, t = cfg["experiment"], cfg["sheet"], cfg["train"]
+    if e["model"] == "gcal":
+        from .gcal_run import build_gcal_model
+
+        return build_gcal_model(cfg)
     common = dict(shape=tuple(s["shape"]), topology=s["topology"], init=s["init"], n_steps=t["n_steps"],
                   random_state=e["seed"], arch=e["arch"], kernel_mode=t["kernel_mode"])
     if e["model"] == "som":
@@ -131,7 +144,7 @@ class _Progress:
 
 def _metrics_csv(rows: list[dict[str, Any]]) -> str:
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=METRIC_FIELDS)
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]) if rows else METRIC_FIELDS)  # GCAL has its own columns
     w.writeheader()
     for r in rows:
         w.writerow(r)
@@ -230,7 +243,8 @@ def _save_checkpoint(run_dir: Path, model, rows, info) -> None:
     st = model.get_state()
     meta = {"step": st["t"], "seed": st["seed"], "kind": st["kind"], "metrics": rows,
             "arch": info["arch"], "versions": info["versions"]}
-    atomic_save_npz(run_dir / "checkpoint.npz", meta=meta, weights=st["weights"], periods=st["periods"])
+    arrays = {k: v for k, v in st.items() if isinstance(v, np.ndarray)}  # SOM: weights, periods; GCAL: its fields
+    atomic_save_npz(run_dir / "checkpoint.npz", meta=meta, **arrays)
 
 
 def _checkpoint_note(run_dir: Path) -> str:
@@ -249,6 +263,9 @@ def _train(run_dir: Path, cfg: dict[str, Any], info: dict[str, Any], model, sour
            progress: bool, stop_after: int | None) -> Path:
     out = cfg["output"]
     n_total = cfg["train"]["n_steps"]
+    gcal = cfg["experiment"]["model"] == "gcal"
+    if gcal:
+        from . import gcal_run
     eval_x = source.sample(out["metrics_samples"], np.random.default_rng([cfg["experiment"]["seed"], 2]))
     t_start = time.perf_counter()
     elapsed0 = float(info.get("elapsed_s", 0.0))
@@ -258,6 +275,11 @@ def _train(run_dir: Path, cfg: dict[str, Any], info: dict[str, Any], model, sour
     def record_metrics() -> None:
         t = model.t_
         if rows and rows[-1]["step"] == t:
+            return
+        if gcal:
+            rows.append({"step": t, **gcal_run.metrics_row(model, cfg),
+                         "elapsed_s": round(elapsed0 + time.perf_counter() - t_start, 3)})
+            atomic_write_text(run_dir / "metrics.csv", _metrics_csv(rows))
             return
         sig = getattr(model, "sigma_schedule_", None) or model.k_schedule_
         eps = getattr(model, "epsilon_schedule_", None) or model.alpha_schedule_
@@ -278,6 +300,8 @@ def _train(run_dir: Path, cfg: dict[str, Any], info: dict[str, Any], model, sour
 
     if model.t_ == 0:
         record_metrics()
+    if info["arch"] == "cpu" and not gcal:  # say how long before going on (run_estimate.py)
+        _announce_estimate(model, source, info, boundary(model.t_) - model.t_, n_total)
     interrupted = False
     with _sigint_flag() as stop_flag, _Progress(progress, n_total, model.t_, info["name"]) as bar:
         while model.t_ < n_total:
@@ -288,8 +312,9 @@ def _train(run_dir: Path, cfg: dict[str, Any], info: dict[str, Any], model, sour
             if t % out["metrics_every"] == 0 or t == n_total:
                 record_metrics()
             if t % out["snapshot_every"] == 0 and t < n_total:
+                snap = gcal_run.snapshot_arrays(model, cfg) if gcal else {"weights": model.weights_}
                 atomic_save_npz(run_dir / "snapshots" / f"weights_{t:09d}.npz",
-                                meta={**meta_base, "step": t}, weights=model.weights_)
+                                meta={**meta_base, "step": t}, **snap)
             stopping = stop_flag() or (stop_after is not None and t >= stop_after)
             if t % out["checkpoint_every"] == 0 or stopping or t == n_total:
                 _save_checkpoint(run_dir, model, rows, info)
@@ -302,14 +327,34 @@ def _train(run_dir: Path, cfg: dict[str, Any], info: dict[str, Any], model, sour
         info["status"] = "interrupted"
         atomic_write_json(run_dir / "run.json", info)
         raise RunInterrupted(run_dir, model.t_)
-    weights = model.weights_
-    atomic_save_npz(run_dir / "weights.npz", meta={**meta_base, "step": model.t_}, weights=weights)
-    _write_map_png(run_dir, weights, cfg, meta_base)
+    if gcal:  # its map is measured with gratings, not read from the weights
+        info["map"] = gcal_run.write_gcal_outputs(run_dir, model, cfg, meta_base)
+    else:
+        weights = model.weights_
+        atomic_save_npz(run_dir / "weights.npz", meta={**meta_base, "step": model.t_}, weights=weights)
+        _write_map_png(run_dir, weights, cfg, meta_base)
     info["status"] = "complete"
     info["finished"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
     info["final_metrics"] = rows[-1] if rows else None
     atomic_write_json(run_dir / "run.json", info)
     return run_dir
+
+
+def _announce_estimate(model, source, info: dict[str, Any], max_probe: int, n_total: int) -> None:
+    """Time the run's first steps on this CPU; print the estimated time and keep it in run.json."""
+    import sys
+
+    from . import run_estimate
+    from .run_estimate import estimate_message, probe_rate
+
+    probe = probe_rate(model, source, max_probe)
+    if probe is None or probe["steps_per_s"] is None:
+        return
+    remaining = n_total - model.t_
+    info["cpu_estimate"] = {"steps_per_s": round(probe["steps_per_s"], 1), "timed_steps": probe["timed_steps"],
+                            "remaining_steps": remaining, "remaining_s": round(remaining / probe["steps_per_s"], 1)}
+    if info["cpu_estimate"]["remaining_s"] >= run_estimate.ANNOUNCE_MIN_S:
+        print(estimate_message(info["name"], remaining, probe, info["arch"]), file=sys.stderr, flush=True)
 
 
 def _write_map_png(run_dir: Path, weights: np.ndarray, cfg: dict[str, Any], meta: dict[str, Any]) -> None:

@@ -52,7 +52,7 @@ CASES = {
     "ocular": ("phase_ocular.toml", "features.z", math.sqrt(math.e / 2) * SIGMA_H, "z", lambda p: p * p),
 }
 LABEL = {"buckling": "2-D → 3-D, z uniform on [−s, s]", "orientation": "5-D model: orientation q",
-         "ocular": "5-D model: ocular dominance z (binary)"}
+         "ocular": "5-D model: ocular dominance z (binary)\nweakly first order"}
 
 
 def run_case(case: str, seeds: int, steps: int, num_cpus: int, sweeps: Path,
@@ -71,6 +71,9 @@ def run_case(case: str, seeds: int, steps: int, num_cpus: int, sweeps: Path,
 
 
 AMPLITUDE_WINDOW = 1.3     # fit the amplitude on ordered points up to 1.3 p*_theory
+# cases whose transition was measured to be first order (docs/phase_transition.md: columns made
+# at 1.1 z* persist at 0.97 z* while a sheet never crossed stays flat; fig5_irreversibility)
+FIRST_ORDER = {"ocular": "weakly first order: columns persist at 0.97 z*"}
 ORDERED_FRACTION = 0.1     # "ordered" = static rms above 10 % of the sweep's largest
 
 
@@ -163,8 +166,14 @@ def plot_transition(results: dict, rows_by_case: dict):
         ax.plot(p[sel], static[sel], "o", ms=7, mfc="none", color="C1", label="points fitted")
         pm = res["p_star_sqrt_law"] / p_star
         xs = np.linspace(pm, AMPLITUDE_WINDOW, 100)
-        ax.plot(xs, np.sqrt(res["amplitude_slope"] * p_star ** 2 * (xs ** 2 - pm ** 2)), ":", color="C1",
-                label=f"fit A² ∝ p² − p*²: p*/p*ₜₕ = {pm:.3f}")
+        if case in FIRST_ORDER:
+            # a square-root law describes a supercritical branch only; drawn for comparison, grey
+            ax.plot(xs, np.sqrt(res["amplitude_slope"] * p_star ** 2 * (xs ** 2 - pm ** 2)), ":", color="0.5",
+                    label=f"√ law A² ∝ p² − p*² (p*/p*ₜₕ = {pm:.3f}), supercritical:\n"
+                          f"does not apply here ({FIRST_ORDER[case]})")
+        else:
+            ax.plot(xs, np.sqrt(res["amplitude_slope"] * p_star ** 2 * (xs ** 2 - pm ** 2)), ":", color="C1",
+                    label=f"fit A² ∝ p² − p*² (supercritical): p*/p*ₜₕ = {pm:.3f}")
         # next order, p^2 = p*^2 + beta A^2 + gamma A^4, drawn parametrically in A
         fit = res["amplitude_fit"]
         pl = res["p_star_amplitude"] / p_star
@@ -172,12 +181,13 @@ def plot_transition(results: dict, rows_by_case: dict):
         xl = np.sqrt(np.maximum(pl ** 2 + (fit["beta"] * A ** 2 + fit["gamma"] * A ** 4) / p_star ** 2, 0.0))
         ax.plot(xl, A, "-", color="C3",
                 label=f"fit p² = p*² + βA² + γA⁴: p*/p*ₜₕ = {pl:.3f}"
-                      + (" (β < 0: first order)" if fit["beta"] < 0 else ""))
+                      + (" (β < 0: first order)" if fit["beta"] < 0 else "")
+                      + ("\n(only the stable part of a subcritical branch is seen)" if case in FIRST_ORDER else ""))
         ax.axvline(1.0, color="k", ls="--", lw=1, label="theory p*")
         ax.set_title(LABEL[case])
         ax.set_xlabel("p / p*(theory)")
         ax.set_ylabel(f"rms of {name} (lattice units)")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7 if case in FIRST_ORDER else 8, loc="upper left")
         ax = axes[1, j]
         fv = np.array([r[f"{name}_fluct_var"] for r in rows])
         ax.semilogy(p, fv, "^", ms=3, color="0.6", label="Var_t of the field (all modes)")

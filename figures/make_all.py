@@ -48,6 +48,7 @@ FIGURES: tuple[Run, ...] = (
     Run("fig4_orientation_map", ("--train", "1"), quick=False),
     Run("fig5_phase_transition"),
     Run("fig5_irreversibility"),
+    Run("fig5_slowing_down"),                # its fold-survival table: fig5_irreversibility.json
     Run("fig5_hierarchy_images"),            # draws fig5_phase_transition's orientation sweep
     Run("fig6_softarm"),
     Run("fig7_characteristics"),

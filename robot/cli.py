@@ -120,9 +120,8 @@ def run_train(args: argparse.Namespace) -> int:
 def run_evaluate(args: argparse.Namespace) -> int:
     import json
 
-    from .controllers import build_controller, make_plant, make_targets
     from .controllers.evaluation import evaluate_controller
-    from .controllers.store import load_controller, read_controller_file
+    from .controllers.store import open_controller
 
     try:
         check_int(args.targets, "--targets", 1, MAX_TARGETS)
@@ -130,19 +129,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
         if args.average is not None:
             check_int(args.average, "--average", 1, MAX_COUNT)
         path = Path(args.controller_file)
-        from_preset = path.suffix == ".toml" or (not path.exists() and path.suffix != ".npz")
-        if from_preset:
-            settings, seed, steps = _settings_from(args.controller_file), 0, 0
-        else:
-            _, meta = read_controller_file(path)
-            settings, seed, steps = meta["settings"], int(meta["seed"]), int(meta["steps"])
-        plant = make_plant(settings, args.seed)
-        generator = make_targets(settings)
+        controller, settings, plant, generator, steps = open_controller(args.controller_file, args.seed)
         try:
-            if from_preset:
-                controller = build_controller(settings, seed, plant, generator)
-            else:
-                controller, _ = load_controller(path, plant=plant)
             targets = generator.sample(args.targets, seed=args.seed)
             options = {} if args.average is None else {"n_average": args.average}
             if options and controller.kind != "trn":

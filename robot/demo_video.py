@@ -289,37 +289,6 @@ def write_output(path: str | Path, frames: list[np.ndarray], rows: list[np.ndarr
 
 
 # --------------------------------------------------------------------------- demo
-def open_controller(spec: str, plant_seed: int):
-    """(controller, settings, plant, target generator, training steps) for ``spec``: a controller
-    file from ``cortexsim robot train``, or a kind / preset (an untrained controller).
-
-    The caller closes the plant and the generator.
-    """
-    from .controllers import build_controller, make_plant, make_targets
-    from .controllers.settings import KINDS, load_settings, preset_path
-    from .controllers.store import load_controller, read_controller_file
-
-    path = Path(spec)
-    from_preset = spec in KINDS or path.suffix == ".toml" or (not path.exists() and path.suffix != ".npz")
-    if from_preset:
-        settings, seed, steps = load_settings(preset_path(spec) if spec in KINDS else spec), 0, 0
-    else:
-        _, meta = read_controller_file(path)
-        settings, seed, steps = meta["settings"], int(meta["seed"]), int(meta["steps"])
-    plant = make_plant(settings, plant_seed)
-    generator = make_targets(settings)
-    try:
-        if from_preset:
-            controller = build_controller(settings, seed, plant, generator)
-        else:
-            controller, _ = load_controller(path, plant=plant)
-    except BaseException:
-        plant.close()
-        generator.close()
-        raise
-    return controller, settings, plant, generator, steps
-
-
 def reach_demo(spec: str, n_targets: int, seed: int, out: str | Path, fps: float) -> dict[str, Any]:
     """Film ``spec``'s controller reaching ``n_targets`` targets of ``seed`` into ``out``.
 
@@ -330,6 +299,8 @@ def reach_demo(spec: str, n_targets: int, seed: int, out: str | Path, fps: float
 
     out = Path(out)
     kind = output_format(out)
+    from .controllers.store import open_controller
+
     controller, settings, plant, generator, steps = open_controller(spec, seed)
     try:
         targets = generator.sample(n_targets, seed=seed)

@@ -100,6 +100,10 @@ def test_bad_parameters_name_the_field(kw, field):
 
 def test_trn_refuses_too_many_units_and_bad_lifetime():
     with pytest.raises(ConfigError, match="n_units"):
-        TopologyRepresentingNetwork(100_000).fit(clustered(50))
+        TopologyRepresentingNetwork(100_000, edge_storage="dense").fit(clustered(50))
+    with pytest.raises(ConfigError, match="n_units"):  # the slots are linear in N, the memory check still holds
+        TopologyRepresentingNetwork(10 ** 11).fit(clustered(50))
+    with pytest.raises(ConfigError, match="edge_storage"):
+        TopologyRepresentingNetwork(10, edge_storage="sparse").fit(clustered(50))
     with pytest.raises(ConfigError, match="lifetime"):
         TopologyRepresentingNetwork(10, lifetime=(0, 5)).fit(clustered(50))

@@ -80,6 +80,44 @@ def make_scan_argmin(dist: Callable) -> Callable:
     return scan
 
 
+def make_nearest_in_range(sq_dist: Callable) -> Callable:
+    """``nearest(w, v, lo, hi)``: (min, i) of sq_dist(v, w, i) over lo <= i < hi.
+
+    LANES independent running minima (unit lo + i in lane i % LANES), merged
+    keeping the lower index on equal distances (ties to the lowest index, as
+    numpy.argmin).  The serial search (``nearest_unit`` of :func:`make_blocks`) is
+    this over all units; the two-thread kernels (:mod:`.two_core`) run it on their halves.  An empty or all-NaN range gives
+    (inf, lo).
+    """
+
+    @ti.func
+    def nearest(w: ti.template(), v: ti.template(), lo: ti.i32, hi: ti.i32):
+        bv = ti.Vector([ti.math.inf] * LANES)
+        bi = ti.Vector([lo] * LANES)
+        n = hi - lo
+        for ii in range(n // LANES):
+            for u in ti.static(range(LANES)):
+                i = lo + ii * LANES + u
+                d = sq_dist(v, w, i)
+                if d < bv[u]:
+                    bv[u] = d
+                    bi[u] = i
+        for i in range(lo + n - n % LANES, hi):
+            d = sq_dist(v, w, i)
+            if d < bv[0]:
+                bv[0] = d
+                bi[0] = i
+        best = bv[0]
+        s = bi[0]
+        for u in ti.static(range(1, LANES)):
+            if bv[u] < best or (bv[u] == best and bi[u] < s):
+                best = bv[u]
+                s = bi[u]
+        return best, s
+
+    return nearest
+
+
 def make_blocks(periods: tuple[float, ...]) -> SimpleNamespace:
     """The building blocks for inputs with these per-dimension periods (0: open).
 
@@ -129,29 +167,11 @@ def make_blocks(periods: tuple[float, ...]) -> SimpleNamespace:
 
     scan_argmin = make_scan_argmin(sq_dist)
 
+    nearest_in_range = make_nearest_in_range(sq_dist)
+
     @ti.func
     def nearest_unit(w: ti.template(), v: ti.template(), n: ti.template()) -> ti.i32:
-        bv = ti.Vector([ti.math.inf] * LANES)
-        bi = ti.Vector([0] * LANES)
-        for ii in range(n // LANES):
-            for u in ti.static(range(LANES)):
-                i = ii * LANES + u
-                d = sq_dist(v, w, i)
-                if d < bv[u]:
-                    bv[u] = d
-                    bi[u] = i
-        for i in range(n - n % LANES, n):  # the tail, into lane 0
-            d = sq_dist(v, w, i)
-            if d < bv[0]:
-                bv[0] = d
-                bi[0] = i
-        # merge the lanes; equal distances keep the lower index (numpy.argmin)
-        best = bv[0]
-        s = bi[0]
-        for u in ti.static(range(1, LANES)):
-            if bv[u] < best or (bv[u] == best and bi[u] < s):
-                best = bv[u]
-                s = bi[u]
+        _best, s = nearest_in_range(w, v, 0, n)
         return s
 
     return SimpleNamespace(dim=D, wrap_diff=wrap_diff, wrap_value=wrap_value,

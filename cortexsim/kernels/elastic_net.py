@@ -27,10 +27,49 @@ the gradient of E at w(t-1) requires.
 # No `from __future__ import annotations`: Taichi reads the annotations at run time.
 
 from functools import lru_cache
+from types import SimpleNamespace
+from typing import Callable
 
 import taichi as ti
 
 from .blocks import BLOCK, make_blocks
+
+
+def make_new_weight(height: int, width: int, dim: int, torus: bool, ops: SimpleNamespace) -> Callable:
+    """``new_weight(w, x, w_new, t, j, p_j, alpha, beta_k)``: unit j's step into w_new.
+
+    Shared by the serial, parallel and two-thread kernels (:mod:`.elastic_net_two_core`).
+    """
+    H, W, D = height, width, dim
+    wrap_diff, wrap_value = ops.wrap_diff, ops.wrap_value
+
+    @ti.func
+    def new_weight(w: ti.template(), x: ti.template(), w_new: ti.template(), t: ti.i32,
+                   j: ti.i32, p_j: ti.f32, alpha: ti.f32, beta_k: ti.f32):
+        """w_new_j = w_j + alpha [p_j (v - w_j) + beta K (laplacian w)_j] (module docstring)."""
+        r = j // W
+        c = j % W
+        for k in ti.static(range(D)):
+            lap = 0.0
+            # 4-neighbourhood; differences taken the short way round periodic inputs
+            if ti.static(torus):
+                lap += wrap_diff(w[((r + 1) % H) * W + c, k], w[j, k], k)
+                lap += wrap_diff(w[((r - 1 + H) % H) * W + c, k], w[j, k], k)
+                lap += wrap_diff(w[r * W + (c + 1) % W, k], w[j, k], k)
+                lap += wrap_diff(w[r * W + (c - 1 + W) % W, k], w[j, k], k)
+            else:
+                if r + 1 < H:
+                    lap += wrap_diff(w[(r + 1) * W + c, k], w[j, k], k)
+                if r > 0:
+                    lap += wrap_diff(w[(r - 1) * W + c, k], w[j, k], k)
+                if c + 1 < W:
+                    lap += wrap_diff(w[r * W + c + 1, k], w[j, k], k)
+                if c > 0:
+                    lap += wrap_diff(w[r * W + c - 1, k], w[j, k], k)
+            step = alpha * (p_j * wrap_diff(x[t, k], w[j, k], k) + beta_k * lap)
+            w_new[j, k] = wrap_value(w[j, k] + step, k)
+
+    return new_weight
 
 
 class ElasticNetKernel:
@@ -43,34 +82,9 @@ class ElasticNetKernel:
         self.height, self.width, self.dim, self.n_units = H, W, D, N
         self.periods, self.torus, self.mode, self.unroll = periods, torus, mode, unroll
         ops = make_blocks(periods)
-        wrap_diff, wrap_value = ops.wrap_diff, ops.wrap_value
         n_blocks = (N + BLOCK - 1) // BLOCK
 
-        @ti.func
-        def new_weight(w: ti.template(), x: ti.template(), w_new: ti.template(), t: ti.i32,
-                       j: ti.i32, p_j: ti.f32, alpha: ti.f32, beta_k: ti.f32):
-            """w_new_j = w_j + alpha [p_j (v - w_j) + beta K (laplacian w)_j] (module docstring)."""
-            r = j // W
-            c = j % W
-            for k in ti.static(range(D)):
-                lap = 0.0
-                # 4-neighbourhood; differences taken the short way round periodic inputs
-                if ti.static(torus):
-                    lap += wrap_diff(w[((r + 1) % H) * W + c, k], w[j, k], k)
-                    lap += wrap_diff(w[((r - 1 + H) % H) * W + c, k], w[j, k], k)
-                    lap += wrap_diff(w[r * W + (c + 1) % W, k], w[j, k], k)
-                    lap += wrap_diff(w[r * W + (c - 1 + W) % W, k], w[j, k], k)
-                else:
-                    if r + 1 < H:
-                        lap += wrap_diff(w[(r + 1) * W + c, k], w[j, k], k)
-                    if r > 0:
-                        lap += wrap_diff(w[(r - 1) * W + c, k], w[j, k], k)
-                    if c + 1 < W:
-                        lap += wrap_diff(w[r * W + c + 1, k], w[j, k], k)
-                    if c > 0:
-                        lap += wrap_diff(w[r * W + c - 1, k], w[j, k], k)
-                step = alpha * (p_j * wrap_diff(x[t, k], w[j, k], k) + beta_k * lap)
-                w_new[j, k] = wrap_value(w[j, k] + step, k)
+        new_weight = make_new_weight(H, W, D, torus, ops)
 
         @ti.kernel
         def train_serial(w: ti.types.ndarray(dtype=ti.f32, ndim=2),
@@ -157,6 +171,12 @@ class ElasticNetKernel:
 
         self._serial = train_serial
         self._parallel = train_parallel
+        # dual mode: the same step, each of two CPU threads on half of the rows
+        self._two_core = None
+        if mode == "dual":
+            from .elastic_net_two_core import TwoCoreElasticNetKernel  # it builds on make_new_weight above
+
+            self._two_core = TwoCoreElasticNetKernel(H, W, D, periods, torus)
         self._w_new = ti.ndarray(ti.f32, shape=(N, D))
         self._dist = ti.ndarray(ti.f32, shape=(N,))
         self._part = ti.ndarray(ti.f32, shape=(n_blocks,))
@@ -172,6 +192,9 @@ class ElasticNetKernel:
             return
         if self.mode == "serial":
             self._serial(w, self._w_new, self._dist, x, k_width, alpha, float(beta), t0, t1)
+            return
+        if self._two_core is not None:
+            self._two_core.train(w, self._w_new, self._dist, x, k_width, alpha, beta, t0, t1)
             return
         for t in range(t0, t1, self.unroll):
             self._parallel(w, self._w_new, self._dist, x, k_width, alpha, self._part,

@@ -5,11 +5,15 @@ from __future__ import annotations
 from ..backend import current_arch, is_gpu
 from ..errors import ConfigError
 
-MODES = ("auto", "serial", "parallel")
+MODES = ("auto", "serial", "parallel", "dual")
 
 
-def resolve_mode(mode: str, n_units: int) -> str:
-    """Return ``"serial"`` or ``"parallel"`` for ``mode`` on the current arch.
+def resolve_mode(mode: str, n_units: int, dual: bool = False) -> str:
+    """Return ``"serial"``, ``"parallel"`` or ``"dual"`` for ``mode`` on the current arch.
+
+    ``dual`` (two CPU threads on one map, exact: :mod:`.two_core`) is asked
+    for by name only, and only where the caller says its kernel has it
+    (``dual=True``) and on the CPU.
 
     ``auto`` takes ``parallel`` on a GPU (a GPU thread is slow alone) and
     ``serial`` on the CPU: measured on 2 cores (benchmarks/bench_som.py), one
@@ -20,6 +24,12 @@ def resolve_mode(mode: str, n_units: int) -> str:
     """
     if mode not in MODES:
         raise ConfigError("kernel_mode", f"must be one of {', '.join(MODES)}, got {mode!r}")
+    if mode == "dual":
+        if not dual:
+            raise ConfigError("kernel_mode", "'dual' (two CPU threads per map) exists for the online SOM's "
+                                             "default rule and the elastic net; use auto, serial or parallel")
+        if is_gpu(current_arch()):
+            raise ConfigError("kernel_mode", "'dual' runs two CPU threads; on a GPU use auto or parallel")
     if mode != "auto":
         return mode
     return "parallel" if is_gpu(current_arch()) else "serial"

@@ -96,6 +96,42 @@ def make_lattice(height: int, width: int, torus: bool, lattice: str) -> SimpleNa
     return SimpleNamespace(d2=d2, window=window, reach_window=reach_window, unit_at=unit_at)
 
 
+@ti.func
+def disc_half_width(rem: ti.f32) -> ti.i32:
+    """The largest integer m with m^2 <= rem (rem >= 0): a row's half-width in the disc
+    dx^2 + dy^2 <= cut^2, rem = cut^2 - dy^2.  The sqrt is corrected by one either way, so
+    the units are exactly those a per-pair test would take (integer squares are exact in
+    float32)."""
+    m = ti.cast(ti.floor(ti.sqrt(rem)), ti.i32)
+    if ti.cast((m + 1) * (m + 1), ti.f32) <= rem:
+        m += 1
+    if ti.cast(m * m, ti.f32) > rem:
+        m -= 1
+    return m
+
+
+def make_truncated_window(height: int, width: int, torus: bool, truncate: float) -> Callable:
+    """``step_window(sg, s)`` of the rectangular online step (Schulten & Zeller eqs. [7], [9]):
+    (cut2, inv, sy, sx, ylo, yhi, xlo, xhi) with cut2 = (truncate sg)^2, inv = -1 / (2 sg^2),
+    (sy, sx) the winner's row and column and the row/column offset windows of radius
+    floor(truncate sg) around it (:func:`make_lattice` ``window``)."""
+    H, W, trunc = height, width, float(truncate)
+    window = make_lattice(height, width, torus, "rectangular").window
+
+    @ti.func
+    def step_window(sg: ti.f32, s: ti.i32):
+        cut2 = (trunc * sg) * (trunc * sg)
+        r = ti.cast(ti.floor(trunc * sg), ti.i32)
+        inv = -0.5 / (sg * sg)
+        sy = s // W
+        sx = s % W
+        ylo, yhi = window(sy, r, H)
+        xlo, xhi = window(sx, r, W)
+        return cut2, inv, sy, sx, ylo, yhi, xlo, xhi
+
+    return step_window
+
+
 def make_neighborhood(neighborhood: str) -> Callable:
     """``h(d2, sigma)``: the neighbourhood function of the squared lattice distance."""
 

@@ -29,7 +29,8 @@ import taichi as ti
 
 from .blocks import make_blocks
 from .parallel_online import ParallelOnlineKernel
-from .sheet_lattice import make_lattice, make_neighborhood
+from .sheet_lattice import disc_half_width, make_lattice, make_neighborhood, make_truncated_window
+from .som_two_core import TwoCoreSomKernel
 
 
 class SomKernel:
@@ -52,7 +53,7 @@ class SomKernel:
         trunc = self.truncate
         ops = make_blocks(periods)
 
-        window = make_lattice(height, width, torus, "rectangular").window
+        step_window = make_truncated_window(height, width, torus, trunc)
 
         @ti.kernel
         def train_serial(w: ti.types.ndarray(dtype=ti.f32, ndim=2),
@@ -70,14 +71,7 @@ class SomKernel:
                 s = ops.nearest_unit(w, ops.stimulus(x, t, M), N)
                 winners[t] = s
                 v = ops.stimulus(x, t, D)
-                sg = sigma[t]
-                cut2 = (trunc * sg) * (trunc * sg)
-                r = ti.cast(ti.floor(trunc * sg), ti.i32)
-                inv = -0.5 / (sg * sg)
-                sy = s // W
-                sx = s % W
-                ylo, yhi = window(sy, r, H)
-                xlo, xhi = window(sx, r, W)
+                cut2, inv, sy, sx, ylo, yhi, xlo, xhi = step_window(sigma[t], s)
                 # the Gaussian of eq. [9] factorises: exp(-(dx^2+dy^2)/2s^2) =
                 # exp(-dx^2/2s^2) exp(-dy^2/2s^2): (H + W) exps instead of H * W.
                 # Column indices (wrapped on a torus) are tabulated once per step so
@@ -94,11 +88,7 @@ class SomKernel:
                     rem = cut2 - ti.cast(dy * dy, ti.f32)
                     if rem >= 0.0:
                         # the row's part of the disc dx^2 + dy^2 <= (truncate*sigma)^2
-                        m = ti.cast(ti.floor(ti.sqrt(rem)), ti.i32)
-                        if ti.cast((m + 1) * (m + 1), ti.f32) <= rem:
-                            m += 1
-                        if ti.cast(m * m, ti.f32) > rem:
-                            m -= 1
+                        m = disc_half_width(rem)
                         yy = sy + dy
                         if ti.static(torus):
                             yy = (yy + H) % H
@@ -118,9 +108,12 @@ class SomKernel:
                 dx = ti.min(dx, W - dx)
             return ti.cast(dx * dx + dy * dy, ti.f32)
 
+        # dual mode: the same steps, each of two CPU threads on half of the rows (exact)
+        self._two_core = TwoCoreSomKernel(H, W, D, periods, torus, trunc, n_match) if mode == "dual" else None
         # parallel mode: the blocked arg-min of eq. [1], then eq. [7] for all units
         self._parallel = ParallelOnlineKernel(N, D, M, ops, ops.scan_argmin, lattice_d2,
-                                              make_neighborhood("gaussian"), trunc, unroll)
+                                              make_neighborhood("gaussian"), trunc, unroll,
+                                              sheet=make_lattice(H, W, torus, "rectangular"))
         self._train_serial = train_serial
         self._h_row = None
 
@@ -140,6 +133,9 @@ class SomKernel:
                 self._col_index = ti.ndarray(ti.i32, shape=(self.width + 1,))
             self._train_serial(w, x, sigma, eps, winners, self._h_row, self._h_col,
                                self._col_index, t0, t1)
+            return
+        if self._two_core is not None:
+            self._two_core.train(w, x, sigma, eps, winners, t0, t1)
             return
         self._parallel.train(w, x, sigma, eps, winners, t0, t1)
 

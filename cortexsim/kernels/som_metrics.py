@@ -67,14 +67,11 @@ def _bmu_metric_kernel(dim: int, periods: tuple[float, ...], metric: str):
     return make_bmu2_kernel(dim, make_metric(periods, metric))
 
 
-def find_bmus_metric(weights: np.ndarray, samples: np.ndarray, periods: tuple[float, ...],
-                     metric: str = "euclidean", arch: str | None = None
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Winner, second winner and the compared winner distance (squared for Euclidean) per sample.
-
-    Parallel over samples.  For ``metric="euclidean"`` the numbers equal
-    :func:`cortexsim.kernels.bmu.find_bmus`.
-    """
+def search_bmus(kernel_for, weights: np.ndarray, samples: np.ndarray, periods: tuple[float, ...],
+                metric: str, arch: str | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Run the batched winner search ``kernel_for(dim, periods, metric)`` (a cached
+    :func:`cortexsim.kernels.bmu.make_bmu2_kernel`) on checked float32 copies of the arrays:
+    (winner, second winner, compared winner distance) per sample."""
     ensure_init(arch)
     if metric not in METRICS:
         raise ValueError(f"metric must be one of {METRICS}, got {metric!r}")
@@ -87,10 +84,21 @@ def find_bmus_metric(weights: np.ndarray, samples: np.ndarray, periods: tuple[fl
     second = np.zeros(m, np.int32)
     best = np.zeros(m, np.float32)
     if m:
-        _bmu_metric_kernel(w.shape[1], tuple(periods), metric)(w, x, first, second, best)
+        kernel_for(w.shape[1], tuple(periods), metric)(w, x, first, second, best)
     if w.shape[0] == 1:
         second[:] = 0
     return first, second, best
+
+
+def find_bmus_metric(weights: np.ndarray, samples: np.ndarray, periods: tuple[float, ...],
+                     metric: str = "euclidean", arch: str | None = None
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Winner, second winner and the compared winner distance (squared for Euclidean) per sample.
+
+    Parallel over samples.  For ``metric="euclidean"`` the numbers equal
+    :func:`cortexsim.kernels.bmu.find_bmus`.
+    """
+    return search_bmus(_bmu_metric_kernel, weights, samples, periods, metric, arch)
 
 
 from ..backend import on_reinit as _on_reinit  # noqa: E402

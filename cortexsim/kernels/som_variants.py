@@ -19,6 +19,11 @@ separable squares).  Every choice is a compile-time constant of its cached
 kernel: no Python runs per step.  The default (rectangular, Gaussian,
 Euclidean) keeps :mod:`.som`'s faster factorised kernel; the models pick.
 The parallel mode is :mod:`.parallel_online`'s, with this metric's scan.
+
+``missing=True`` compiles the NaN-aware kernel of :mod:`.som_missing`: the
+winner by the distance over the present components (rescaled by n / p), and
+eq. [7] applied to the present components only; on stimuli without NaN it
+computes the ordinary kernel's terms (bit-identical weights in the tests).
 """
 
 # No `from __future__ import annotations`: Taichi reads the annotations at run time.
@@ -31,6 +36,7 @@ from .blocks import make_blocks, make_scan_argmin
 from .parallel_online import ParallelOnlineKernel
 from .sheet_lattice import NEIGHBORHOODS, make_lattice, make_neighborhood, support_radius
 from .som_metrics import make_metric
+from .som_missing import make_missing_metric, make_missing_moves
 
 __all__ = ["NEIGHBORHOODS", "SomVariantKernel", "make_som_variant_kernel"]
 
@@ -41,12 +47,12 @@ class SomVariantKernel:
 
     def __init__(self, height: int, width: int, dim: int, periods: tuple[float, ...], torus: bool,
                  lattice: str, neighborhood: str, metric: str, mode: str, truncate: float,
-                 n_match: int | None = None, unroll: int = 8):
+                 n_match: int | None = None, unroll: int = 8, missing: bool = False):
         self.mode, self.unroll = mode, unroll
         D, N = dim, height * width
         M = dim if n_match is None else n_match
-        ops = make_blocks(periods)
-        dist = make_metric(periods[:M], metric)
+        ops = make_missing_moves(periods) if missing else make_blocks(periods)
+        dist = (make_missing_metric if missing else make_metric)(periods[:M], metric)
         sheet = make_lattice(height, width, torus, lattice)
         h_of = make_neighborhood(neighborhood)
         reach = support_radius(neighborhood, truncate)
@@ -75,7 +81,7 @@ class SomVariantKernel:
                             ops.move_toward(w, j, v, eps[t] * h_of(d2, sg))  # eq. [7]
 
         # parallel mode: the blocked arg-min with this metric's scan, then eq. [7] for all units
-        self._parallel = ParallelOnlineKernel(N, D, M, ops, nearest, sheet.d2, h_of, reach, unroll)
+        self._parallel = ParallelOnlineKernel(N, D, M, ops, nearest, sheet.d2, h_of, reach, unroll, sheet=sheet)
         self._train_serial = train_serial
 
     def train(self, w, x, sigma, eps, winners, t0: int, t1: int) -> None:
@@ -91,14 +97,15 @@ class SomVariantKernel:
 @lru_cache(maxsize=64)
 def make_som_variant_kernel(height: int, width: int, dim: int, periods: tuple[float, ...], torus: bool,
                             lattice: str, neighborhood: str, metric: str, mode: str,
-                            truncate: float = 4.0, n_match: int | None = None) -> SomVariantKernel:
-    """A cached :class:`SomVariantKernel` (compiled on first use)."""
+                            truncate: float = 4.0, n_match: int | None = None,
+                            missing: bool = False) -> SomVariantKernel:
+    """A cached :class:`SomVariantKernel` (compiled on first use); ``missing``: NaN-aware."""
     if neighborhood not in NEIGHBORHOODS:
         raise ValueError(f"neighborhood must be one of {NEIGHBORHOODS}, got {neighborhood!r}")
     if height < 1 or width < 1:
         raise ValueError("sheet height and width must be >= 1")
     return SomVariantKernel(height, width, dim, periods, torus, lattice, neighborhood, metric, mode,
-                            float(truncate), n_match=n_match)
+                            float(truncate), n_match=n_match, missing=bool(missing))
 
 
 from ..backend import on_reinit as _on_reinit  # noqa: E402

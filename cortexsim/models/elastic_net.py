@@ -41,6 +41,7 @@ class ElasticNet(SheetModel):
     """
 
     _kind = "elastic_net"
+    _has_dual_mode = True  # kernel_mode="dual": two CPU threads (cortexsim.kernels.elastic_net_two_core)
 
     def __init__(self, shape: Sequence[int] = (32, 32), dim: int | None = None,
                  topology: str = "torus", periods: Sequence[float | None] | None = None,

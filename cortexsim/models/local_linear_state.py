@@ -21,8 +21,9 @@ class LocalLinearState:
         gas = self.gas_.get_state()
         state = {"theta": self.theta_.copy(), "jacobian": self.jacobian_.copy(), "t": int(self.t_),
                  "gas_weights": gas["weights"], "gas_t": int(gas["t"]), "gas_seed": int(gas["seed"])}
-        if "edge_age" in gas:
-            state["gas_edge_age"] = gas["edge_age"]
+        for key in ("edge_list", "edge_age"):  # a TRN's graph (edge_age: the older dense format)
+            if key in gas:
+                state["gas_" + key] = gas[key]
         if self.aux_dim:
             state["aux_theta"], state["aux_grad"] = self.aux_theta_.copy(), self.aux_grad_.copy()
         if self._single_output:
@@ -41,8 +42,9 @@ class LocalLinearState:
                                        f"N={self.n_units}, M={self.n_outputs_}, D={self.n_features_in_}")
         gas = {"weights": np.asarray(state["gas_weights"]), "t": int(state["gas_t"]),
                "seed": int(state["gas_seed"]), "periods": np.zeros(self.n_features_in_)}
-        if "gas_edge_age" in state:
-            gas["edge_age"] = np.asarray(state["gas_edge_age"])
+        for key in ("edge_list", "edge_age"):
+            if "gas_" + key in state:
+                gas[key] = np.asarray(state["gas_" + key])
         self.gas_ = self._new_gas("uniform")
         self.gas_.set_state(gas)
         if self.aux_dim:

@@ -112,9 +112,11 @@ class NeuralGas(ClusterMixin, OnlineModel):
     def _setup(self, source: StimulusSource) -> None:
         ensure_init(self.arch)
         d = self._resolve_input(source)
-        # the TRN's dense (N, N) int32 edge ages count too
+        # the TRN's edge storage counts too: adjacency slots, or the dense (N, N) int32 ages
+        dense = self._chl and getattr(self, "edge_storage", "adjacency") == "dense"
         check_map_memory("n_units", f"{self.n_units} units", self.n_units, d, current_arch(),
-                         n_edges_matrix=self.n_units if self._chl else 0)
+                         n_edges_matrix=self.n_units if dense else 0,
+                         n_graph_units=self.n_units if self._chl and not dense else 0)
         self._allocate()
 
     def _allocate(self) -> None:
@@ -188,7 +190,7 @@ class NeuralGas(ClusterMixin, OnlineModel):
         pf_nd.from_numpy(pf)
         pi_nd = ti.ndarray(ti.i32, shape=pi.shape)
         pi_nd.from_numpy(pi)
-        self._kernel.train(self._w, xs, pf_nd, pi_nd, getattr(self, "_age", None), 0, n)
+        self._kernel.train(self._w, xs, pf_nd, pi_nd, getattr(self, "_graph", None), 0, n)
         out = pi_nd.to_numpy()
         self.last_winners_ = out[:, 1]
         self.last_second_winners_ = out[:, 2]

@@ -37,6 +37,7 @@ class SheetModel(ClusterMixin, TransformerMixin, OnlineModel):
     _inits: tuple[str, ...] = INITS  # the named initialisations (the SOM adds some)
     _device_attrs = ("_w",)
     _compiled_attrs = ("_kernel",)
+    _has_dual_mode = False  # kernel_mode="dual" (two CPU threads per map): the SOM says True
 
     def __init__(self, shape: Sequence[int] = (32, 32), dim: int | None = None,
                  topology: str = "torus", periods: Sequence[float | None] | None = None,
@@ -96,7 +97,7 @@ class SheetModel(ClusterMixin, TransformerMixin, OnlineModel):
     def _allocate(self) -> None:
         import taichi as ti
 
-        self._mode = resolve_mode(self.kernel_mode, self.n_units)
+        self._mode = resolve_mode(self.kernel_mode, self.n_units, dual=self._has_dual_mode)
         self._w = ti.ndarray(ti.f32, shape=(self.n_units, self.n_features_in_))
         self._build_kernel()
 

@@ -17,6 +17,9 @@ A mixin of :class:`cortexsim.SOM` (it uses the model's winner search
 * ``cluster_units`` / ``predict_clusters`` - the codebook clustered (Ward
   linkage, connected on the lattice: Vesanto & Alhoniemi 2000), and the
   cluster of each sample's winner.
+
+Every query of samples takes NaN as missing when the model's ``missing`` is
+``"ignore"`` (the winner on the present components: :mod:`cortexsim.kernels.som_missing`).
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ from typing import Iterator
 import numpy as np
 
 from ..errors import ConfigError
-from ..validation import check_array, check_choice, check_int
+from ..validation import check_choice, check_int
 from .lattice import are_adjacent, neighbour_table
 
 QUERY_CHUNK = 65_536  # rows per winner search in the streamed queries
@@ -56,6 +59,9 @@ class SOMInspection:
     """Mixin: the inspection methods of :class:`cortexsim.SOM` (module docstring)."""
 
     def _bmu_chunks(self, X) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        raise NotImplementedError
+
+    def _check_rows(self, X, n_features=None) -> np.ndarray:
         raise NotImplementedError
 
     def _coords(self, idx: np.ndarray) -> list[tuple[int, int]]:
@@ -88,7 +94,7 @@ class SOMInspection:
 
     def win_map(self, X, return_indices: bool = False) -> dict[tuple[int, int], list]:
         """{(row, col): the samples of X (or their indices) that unit wins}, units that win none left out."""
-        x = check_array(X, n_features=sorted({self._matched_dims(), self.n_features_in_}))
+        x = self._check_rows(X, n_features=sorted({self._matched_dims(), self.n_features_in_}))
         out: dict[tuple[int, int], list] = defaultdict(list)
         for i, key in enumerate(self._coords(self.predict(x))):
             out[key].append(i if return_indices else x[i])

@@ -10,12 +10,14 @@ import numpy as np
 from ..errors import ConfigError
 from ..graph.delaunay import graph_topographic_error
 from ..graph.edges import to_networkx, to_sparse
-from ..validation import check_schedule
+from ..kernels.chl_graph import AdjacencySlots, DenseEdges, check_edge_list, edge_list_from_dense
+from ..validation import check_choice, check_schedule
 from .compat import renamed
 from .neural_gas import NeuralGas
 
-# The edge ages are a dense (N, N) int32 matrix: 256 MiB at this size.
-MAX_UNITS = 8192
+#: The dense storage's (N, N) int32 matrix is 256 MiB at this size; the adjacency slots have no such bound.
+MAX_DENSE_UNITS = 8192
+EDGE_STORAGES = ("adjacency", "dense")
 
 
 class TopologyRepresentingNetwork(NeuralGas):
@@ -31,6 +33,9 @@ class TopologyRepresentingNetwork(NeuralGas):
     ----------
     lifetime : edge lifetime T, a number or (T_i, T_f), annealed exponentially
         like lambda and eps; default 20 -> 200.
+    edge_storage : ``"adjacency"`` (per-unit neighbour slots, memory linear in N:
+        ~132 bytes per unit at 16 slots, doubled only where a degree needs it) or
+        ``"dense"`` (the (N, N) int32 age matrix, N <= 8192); the same edges and ages.
     Other parameters as :class:`NeuralGas` (always the online algorithm).
 
     Attributes
@@ -43,7 +48,7 @@ class TopologyRepresentingNetwork(NeuralGas):
 
     _kind = "trn"
     _chl = True
-    _device_attrs = ("_w", "_age")
+    _device_attrs = ("_w", "_graph")
     algorithm = "online"  # not parameters: the competitive Hebbian rule needs the online steps
     n_epochs = 1
 
@@ -53,7 +58,8 @@ class TopologyRepresentingNetwork(NeuralGas):
                  epsilon: float | Sequence[float] = (0.5, 0.005),
                  lifetime: float | Sequence[float] = (20.0, 200.0), n_steps: int = 40_000,
                  tol: float = 1e-4, init: str | np.ndarray = "uniform", random_state: int | None = None,
-                 arch: str | None = None, kernel_mode: str = "auto", chunk_size: int = 65_536):
+                 arch: str | None = None, kernel_mode: str = "auto", chunk_size: int = 65_536,
+                 edge_storage: str = "adjacency"):
         self.n_units = n_units
         self.dim = dim
         self.periods = periods
@@ -67,39 +73,45 @@ class TopologyRepresentingNetwork(NeuralGas):
         self.arch = arch
         self.kernel_mode = kernel_mode
         self.chunk_size = chunk_size
+        self.edge_storage = edge_storage
 
     def _validate_params(self) -> None:
         super()._validate_params()
-        if not 2 <= self.n_units <= MAX_UNITS:
-            raise ConfigError("n_units", f"must be in [2, {MAX_UNITS}] (dense edge-age matrix), got {self.n_units!r}")
+        check_choice(self.edge_storage, "edge_storage", EDGE_STORAGES)
+        if self.n_units < 2:
+            raise ConfigError("n_units", f"must be >= 2, got {self.n_units!r}")
+        if self.edge_storage == "dense" and self.n_units > MAX_DENSE_UNITS:
+            raise ConfigError("n_units", f"must be in [2, {MAX_DENSE_UNITS}] with edge_storage='dense' "
+                                         f"(a dense edge-age matrix), got {self.n_units!r}")
         self.lifetime_schedule_ = check_schedule(self.lifetime, "lifetime", self.n_steps)
 
     lifetime_schedule = renamed("lifetime_schedule_", "lifetime_schedule")
 
     def _setup_graph(self) -> None:
-        import taichi as ti
-
-        self._age = ti.ndarray(ti.i32, shape=(self.n_units, self.n_units))
-        self._age.from_numpy(np.zeros((self.n_units, self.n_units), np.int32))
+        self._graph = (DenseEdges if self.edge_storage == "dense" else AdjacencySlots)(self.n_units)
 
     def _lifetimes(self, t0: int, n: int) -> np.ndarray:
         return self.lifetime_schedule_.values(t0, t0 + n)
 
     # ---------------------------------------------------------------- graph
-    def _age_matrix(self) -> np.ndarray:
+    def _edge_list(self) -> np.ndarray:
+        """(E, 3) int64 rows (i, j, age), i < j, sorted."""
         self._check_fitted()
-        return self._age.to_numpy()
+        return self._graph.to_numpy()
 
     @property
     def edges_(self) -> np.ndarray:
-        a = self._age_matrix()
-        return np.argwhere(np.triu(a > 0, 1)).astype(np.int64)
+        return self._edge_list()[:, :2].copy()
 
     @property
     def edge_ages_(self) -> np.ndarray:
-        a = self._age_matrix()
-        i, j = np.nonzero(np.triu(a > 0, 1))
-        return (a[i, j] - 1).astype(np.int64)
+        return self._edge_list()[:, 2].copy()
+
+    @property
+    def graph_nbytes_(self) -> int:
+        """Bytes the edge storage holds now (slots: N (8 S + 4); dense: 4 N^2)."""
+        self._check_fitted()
+        return int(self._graph.nbytes)
 
     def to_sparse(self, weighted: bool = True):
         """Symmetric scipy.sparse CSR adjacency (entries: edge lengths, or 1)."""
@@ -116,13 +128,25 @@ class TopologyRepresentingNetwork(NeuralGas):
 
     # ---------------------------------------------------------- persistence
     def get_state(self) -> dict[str, Any]:
+        """As :class:`NeuralGas`, with ``edge_list``: (E, 3) rows (i, j, age), i < j."""
         state = super().get_state()
-        state["edge_age"] = self._age_matrix()
+        state["edge_list"] = self._edge_list()
         return state
 
     def set_state(self, state: dict[str, Any], source=None) -> None:
+        """Restore :meth:`get_state`'s output; a dense ``edge_age`` matrix (age + 1, the
+        format before the adjacency slots) is read too."""
         super().set_state(state, source)
-        age = np.asarray(state.get("edge_age", np.zeros((self.n_units,) * 2)), np.int32)
-        if age.shape != (self.n_units, self.n_units):
-            raise ConfigError("edge_age", f"must have shape {(self.n_units,) * 2}, got {age.shape}")
-        self._age.from_numpy(np.ascontiguousarray(age))
+        if "edge_list" in state:
+            try:
+                edges = check_edge_list(state["edge_list"], self.n_units)
+            except ValueError as err:
+                raise ConfigError("edge_list", str(err)) from None
+        elif "edge_age" in state:
+            age = np.asarray(state["edge_age"], np.int64)
+            if age.shape != (self.n_units, self.n_units):
+                raise ConfigError("edge_age", f"must have shape {(self.n_units,) * 2}, got {age.shape}")
+            edges = edge_list_from_dense(age)
+        else:
+            edges = np.zeros((0, 3), np.int64)
+        self._graph.from_numpy(edges)

@@ -64,6 +64,15 @@ CONTROLLER_SCHEMAS: dict[str, dict[str, Field]] = {
         "correction_average": Field(int, default=0, check=lambda n: n >= 0, describe=">= 0 (0: n_average)",
                                     doc="units whose Jacobians are averaged for the corrections "
                                         "(0: the movement's n_average)"),
+        "correction_update": Field(str, default="fixed", choices=("fixed", "secant"),
+                                   doc="the corrections' Jacobian as the map gives it, or corrected "
+                                       "within the movement by Broyden's secant update"),
+        "correction_restarts": Field(int, default=0, check=lambda n: 0 <= n <= 10, describe="in [0, 10]",
+                                     doc="a reach that stalled above 1 px starts again, up to this many times, "
+                                         "from a nearby unit's coarse move elsewhere in command space"),
+        "correction_box": Field(bool, default=False,
+                                doc="solve each correction as a least-squares problem inside the "
+                                    "command box (a DoF at its limit leaves the others to do the rest)"),
         "correction_gain": Field(float, default=1.0, check=lambda x: 0 < x <= 1, describe="in (0, 1]",
                                  doc="fraction of eq. [3]'s correction applied per step"),
         "backtrack": Field(bool, default=False,

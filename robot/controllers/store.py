@@ -104,3 +104,35 @@ def _empty_controller(settings: dict[str, Any], seed: int, plant):
         return TRNController(settings, plant.n_outputs, np.zeros((2, 4)), pressure_box(settings), seed)
     from . import build_controller
     return build_controller(settings, seed, plant)
+
+
+def open_controller(spec: str, plant_seed: int):
+    """(controller, settings, plant, target generator, training steps) for ``spec``.
+
+    ``spec`` is a controller file written by ``cortexsim robot train``, or a
+    controller kind / preset (then the controller is untrained and steps is 0).
+    The plant is built with ``plant_seed``; the caller closes the plant and the
+    generator.
+    """
+    from . import build_controller, make_plant, make_targets
+    from .settings import KINDS, load_settings, preset_path
+
+    path = Path(spec)
+    from_preset = spec in KINDS or path.suffix == ".toml" or (not path.exists() and path.suffix != ".npz")
+    if from_preset:
+        settings, seed, steps = load_settings(preset_path(spec) if spec in KINDS else spec), 0, 0
+    else:
+        _, meta = read_controller_file(path)
+        settings, seed, steps = meta["settings"], int(meta["seed"]), int(meta["steps"])
+    plant = make_plant(settings, plant_seed)
+    generator = make_targets(settings)
+    try:
+        if from_preset:
+            controller = build_controller(settings, seed, plant, generator)
+        else:
+            controller, _ = load_controller(path, plant=plant)
+    except BaseException:
+        plant.close()
+        generator.close()
+        raise
+    return controller, settings, plant, generator, steps

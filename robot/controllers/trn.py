@@ -13,6 +13,16 @@ for a few corrective steps.  ``A_s`` of the corrections is by default the target
 (as published); ``correction_jacobian = "current"`` takes it from the units nearest the
 gripper's observed position ``v_{n-1}`` instead, re-ranked every step (issue 16: near a
 fold of the arm's inverse the target's units linearize another branch).
+``correction_update = "secant"`` corrects that Jacobian within the movement from its own
+displacements (Broyden 1965), ``A <- A + (dtheta - A dv) dv^T / |dv|^2``, so that a map that
+learned the other branch of the fold (the wrist's sign flipped) stops steering the wrong way;
+``correction_box`` solves each correction as the least-squares problem of the forward
+Jacobian ``F = A^+`` inside the command box, ``min |F dtheta - (u - v)|``, so that a DoF at
+its limit leaves the others to do what they can instead of being clipped away;
+``correction_restarts = n``: a reach that stalled above 1 px starts again (up to n times)
+from the coarse move ``theta_s + A_s (u - w_s)`` of a unit among the target's nearest whose
+move lies elsewhere in command space -- where the map mixes the fold's two branches, a unit
+of the other branch -- with that unit's Jacobian; the reach keeps its best command.
 A learning trial makes the coarse move, one correction (plus exploratory noise, so
 that the displacements span all directions while the Jacobians are still poor), and teaches the map the
 observed pair ``(v_1, theta_1)`` and displacement ``(v_1 - v_0, theta_1 - theta_0)``.
@@ -30,6 +40,7 @@ from cortexsim.schedules import ExponentialSchedule
 
 from .base import Policy, Reach, ReachSteps, run_reach
 from .plant import ArmPlant, Observation
+from .settings import command_box
 
 CAMERA_DIM = 4
 # Corrective movements per learning trial; each displacement is one Jacobian update.
@@ -41,6 +52,44 @@ MAX_GAIN = 4.0
 MIN_GAIN = 0.125
 RETURN_MARGIN_PX = 0.5  # a reach that ended this much worse than its best returns there
 OVERSHOOT_PX = 0.0  # an increase above this counts as an overshoot
+# Restarts: candidates among this many nearest units, at least this far (bar) from all tried.
+RESTART_POOL = 12
+RESTART_SEPARATION_BAR = 1.0
+RESTART_ABOVE_PX = 1.0      # only a reach that ended farther than this restarts
+# A secant update needs a displacement above the cameras' noise and the creep between moves.
+SECANT_MIN_PX = 1.0
+
+
+def secant_update(jac: np.ndarray, dv: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+    """Broyden's rank-one update of an inverse Jacobian (M, D) from one displacement.
+
+    ``A' = A + (dtheta - A dv) dv^T / (dv . dv)``: the least change of A (Frobenius norm)
+    with ``A' dv = dtheta`` (Broyden 1965), so that a direction the movement has just
+    tried is mapped as the arm really moved; directions orthogonal to ``dv`` keep A.
+    """
+    dv = np.asarray(dv, np.float64)
+    return jac + np.outer(np.asarray(dtheta, np.float64) - jac @ dv, dv) / float(dv @ dv)
+
+
+def box_constrained_step(jac: np.ndarray, error: np.ndarray, theta: np.ndarray, box: np.ndarray,
+                         gain: float = 1.0) -> np.ndarray:
+    """The correction ``d`` of eq. [3] as a least-squares problem inside the command box.
+
+    ``min |F d - e|^2`` subject to ``lo <= theta + gain d <= hi``, with ``F = A^+`` the
+    forward Jacobian (pixels per bar) of the inverse Jacobian ``A`` (M, D) and ``e = u - v``.
+    Unconstrained its minimizer is ``F^+ e = A e`` (A of full row rank), eq. [3]'s step;
+    when that would leave the box, the DoFs still free take over what the clipped one
+    cannot do (SciPy's bounded linear least squares).
+    """
+    from scipy.optimize import lsq_linear
+    step = jac @ error
+    lo, hi = (box[:, 0] - theta) / gain, (box[:, 1] - theta) / gain
+    if np.all(step >= lo) and np.all(step <= hi):
+        return step
+    forward = np.linalg.pinv(jac)
+    # theta may lie just outside the box (a margin change, drift): keep the bounds ordered.
+    lo, hi = np.minimum(lo, 0.0), np.maximum(hi, 0.0)
+    return lsq_linear(forward, error, bounds=(lo, hi)).x
 
 
 class TRNController(Policy):
@@ -91,7 +140,6 @@ class TRNController(Policy):
         c = self.settings["controller"]
         n_corr = c["n_corrections"] if n_corrections is None else n_corrections
         k = self.n_average if n_average is None else n_average
-        gain = c.get("correction_gain", 1.0)
         backtrack = c.get("backtrack", False)
         u = np.asarray(target_px, np.float64)
         # Files saved before these settings existed lack them: today's behaviour.
@@ -106,31 +154,26 @@ class TRNController(Policy):
             theta, obs = yield self.map.theta_[self.map.nearest(u, k)].mean(axis=0) + self.bias
         out = Reach()
         err = out.record(theta, obs, u)
-        for _ in range(n_corr):
-            if not obs.visible or err <= c["tolerance_px"]:
-                break
-            if at_current:
-                # Near a fold of the arm's inverse the target's units linearize the wrong
-                # branch; the units where the gripper now is linearize the one it is on.
-                jac = self.correction_jacobian(u, obs.pixels, k_corr)
-            new_theta, new_obs = yield theta + gain * (jac @ (u - obs.pixels))
-            prev_err, err = err, out.record(new_theta, new_obs, u)
-            if backtrack and err > prev_err + OVERSHOOT_PX:
-                # The step overshot or went the wrong way (a poor local Jacobian): halve the gain.
-                gain = max(0.5 * gain, MIN_GAIN)
-            elif backtrack and err > SLOW_PROGRESS * prev_err:
-                # Too timid (the Jacobian underestimates this direction): be bolder.
-                gain = min(1.5 * gain, MAX_GAIN)
-            if new_obs.visible:
-                dv, dth = new_obs.pixels - obs.pixels, new_theta - theta
-                if learn and c.get("continued_jacobians", True):
-                    self.map.learn(u, dx=dv, dy=dth, adapt=False, advance=False,
-                                   coop_range=c["continued_coop_range"],
-                                   rate_floor=c.get("continued_rate_floor", 0.0))
-            theta, obs = new_theta, new_obs
-        # With the current position's Jacobian a step may come from a poorly trained unit at the
-        # edge of the view and lose the gripper: then go back to the best command as well.
-        lost = at_current and not np.isfinite(err) and bool(np.isfinite(out.errors_px).any())
+        theta, obs, err = yield from self._corrections(u, theta, obs, err, jac, out, n_corr, k_corr, learn)
+        restarts = c.get("correction_restarts", 0)
+        restarted = bool(restarts) and np.isfinite(err) and err > max(RESTART_ABOVE_PX, c["tolerance_px"])
+        if restarted:
+            # Stalled: a fold of the arm's inverse (the units' branch cannot reach the target
+            # inside the box, or their Jacobian steers the wrong way) -- start again from the
+            # coarse move of a nearby unit that sits elsewhere in command space (another branch).
+            for s in self.restart_units(u, out.commands, restarts):
+                start = self.map.theta_[s] + self.map.jacobian_[s] @ (u - self.map.centers_[s]) + self.bias
+                theta, obs = yield start
+                err = out.record(theta, obs, u)
+                if not obs.visible:
+                    continue
+                theta, obs, err = yield from self._corrections(u, theta, obs, err, self.map.jacobian_[s], out,
+                                                               n_corr, k_corr, learn, first_from_map=False)
+                if err <= c["tolerance_px"]:
+                    break
+        # With the current position's Jacobian (or a restart's) a step may come from a poorly trained
+        # unit at the edge of the view and lose the gripper: then go back to the best command as well.
+        lost = (at_current or restarted) and not np.isfinite(err) and bool(np.isfinite(out.errors_px).any())
         if backtrack and out.errors_px and (np.isfinite(err) or lost):
             best = int(np.nanargmin(out.errors_px))
             if lost or err > out.errors_px[best] + RETURN_MARGIN_PX:
@@ -147,6 +190,62 @@ class TRNController(Policy):
             self.map.learn(u, x0=obs.pixels if obs.visible else None, y0=theta - self.bias,
                            coop_range=c["continued_coop_range"], rate_floor=c.get("continued_rate_floor", 0.0))
         return out
+
+    def _corrections(self, u: np.ndarray, theta: np.ndarray, obs: Observation, err: float, jac: np.ndarray,
+                     out: Reach, n_corr: int, k_corr: int, learn: bool, first_from_map: bool = True):
+        """Up to ``n_corr`` steps of eq. [3] from ``(theta, obs)``, recorded in ``out``; returns the last
+        (command, observation, error).  ``first_from_map=False``: ``jac`` (a restart unit's) is kept
+        for the first step even with ``correction_jacobian = "current"``."""
+        c = self.settings["controller"]
+        gain = c.get("correction_gain", 1.0)
+        backtrack = c.get("backtrack", False)
+        at_current = c.get("correction_jacobian", "target") == "current"
+        secant = c.get("correction_update", "fixed") == "secant"
+        box = command_box(self.settings) if c.get("correction_box", False) else None
+        for step in range(n_corr):
+            if not obs.visible or err <= c["tolerance_px"]:
+                break
+            if at_current and not (secant and step > 0) and (first_from_map or step > 0):
+                # Near a fold of the arm's inverse the target's units linearize the wrong
+                # branch; the units where the gripper now is linearize the one it is on.
+                # (With secant updates only the first step's: later ones refine it.)
+                jac = self.correction_jacobian(u, obs.pixels, k_corr)
+            if box is None:
+                new_theta, new_obs = yield theta + gain * (jac @ (u - obs.pixels))
+            else:
+                new_theta, new_obs = yield theta + gain * box_constrained_step(jac, u - obs.pixels, theta, box, gain)
+            prev_err, err = err, out.record(new_theta, new_obs, u)
+            if backtrack and err > prev_err + OVERSHOOT_PX:
+                # The step overshot or went the wrong way (a poor local Jacobian): halve the gain.
+                gain = max(0.5 * gain, MIN_GAIN)
+            elif backtrack and err > SLOW_PROGRESS * prev_err:
+                # Too timid (the Jacobian underestimates this direction): be bolder.
+                gain = min(1.5 * gain, MAX_GAIN)
+            if new_obs.visible:
+                dv, dth = new_obs.pixels - obs.pixels, new_theta - theta
+                if secant and np.linalg.norm(dv) >= SECANT_MIN_PX:
+                    # dth is what was sent (clipped): the secant learns the arm, not the wish.
+                    jac = secant_update(jac, dv, dth)
+                if learn and c.get("continued_jacobians", True):
+                    self.map.learn(u, dx=dv, dy=dth, adapt=False, advance=False,
+                                   coop_range=c["continued_coop_range"],
+                                   rate_floor=c.get("continued_rate_floor", 0.0))
+            theta, obs = new_theta, new_obs
+        return theta, obs, err
+
+    def restart_units(self, target_px: np.ndarray, tried: list[np.ndarray], n: int) -> list[int]:
+        """Up to ``n`` of the :data:`RESTART_POOL` units nearest the target whose coarse move to it lies
+        farther than :data:`RESTART_SEPARATION_BAR` (any DoF) from every command tried and chosen."""
+        u = np.asarray(target_px, np.float64)
+        chosen, seen = [], [np.asarray(t, np.float64) for t in tried]
+        for s in self.map.nearest(u, min(RESTART_POOL, self.map.n_units)):
+            start = self.map.theta_[s] + self.map.jacobian_[s] @ (u - self.map.centers_[s]) + self.bias
+            if all(np.max(np.abs(start - t)) > RESTART_SEPARATION_BAR for t in seen):
+                chosen.append(int(s))
+                seen.append(start)
+                if len(chosen) == n:
+                    break
+        return chosen
 
     def correction_jacobian(self, target_px: np.ndarray, current_px: np.ndarray | None, k: int) -> np.ndarray:
         """The Jacobian of a correction step of eq. [3], (M, 4).

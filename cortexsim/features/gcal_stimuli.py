@@ -1,0 +1,62 @@
+"""GCAL's training images: elongated Gaussians at random positions and orientations
+(Stevens, Law, Antolík & Bednar 2013, Methods; Topographica's imagen.Gaussian).
+
+Each image is the sum of ``n_patterns`` Gaussians
+
+    Psi(x, y) = c sum_k exp(-u_k^2 / 2 sigma_x^2 - v_k^2 / 2 sigma_y^2),
+    sigma_y = size / 2,  sigma_x = aspect_ratio * sigma_y,
+
+with (u_k, v_k) the position relative to the k-th centre rotated by its
+orientation, centres uniform in [-b, b]^2, orientations uniform in [0, pi),
+and c the contrast (Topographica's scale = contrast / 100).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..validation import check_int, check_number
+
+
+class ElongatedGaussians:
+    """A stimulus source for GCAL: ``sample`` draws pattern parameters, ``render`` the retina images."""
+
+    def __init__(self, n_patterns: int = 2, size: float = 0.088388, aspect_ratio: float = 4.66667,
+                 contrast: float = 1.0, bound: float = 0.75):
+        self.n_patterns = check_int(n_patterns, "n_patterns", 1, 1000)
+        self.size = check_number(size, "size", 0.0, low_open=True)
+        self.aspect_ratio = check_number(aspect_ratio, "aspect_ratio", 0.0, low_open=True)
+        self.contrast = check_number(contrast, "contrast", 0.0)
+        self.bound = check_number(bound, "bound", 0.0)
+        self.dim = 3 * self.n_patterns  # (x, y, orientation) per pattern
+        self.periods = None
+
+    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """(n, n_patterns, 3): centres x, y and orientation of each pattern of n images."""
+        xy = rng.uniform(-self.bound, self.bound, size=(n, self.n_patterns, 2))
+        ori = rng.uniform(0.0, np.pi, size=(n, self.n_patterns, 1))
+        return np.concatenate([xy, ori], axis=2)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        lo = np.tile([-self.bound, -self.bound, 0.0], self.n_patterns)
+        hi = np.tile([self.bound, self.bound, np.pi], self.n_patterns)
+        return lo, hi
+
+    def render(self, params: np.ndarray, centres: np.ndarray) -> np.ndarray:
+        """(n, R, R) float32 images on a square retina whose unit centres are ``centres`` (R,).
+
+        Row index is y (increasing with the index), column index x.
+        """
+        params = np.asarray(params, np.float64).reshape(-1, self.n_patterns, 3)
+        sy = self.size / 2
+        sx = self.aspect_ratio * sy
+        y = centres[None, :, None]
+        x = centres[None, None, :]
+        out = np.zeros((params.shape[0], centres.size, centres.size), np.float64)
+        for k in range(self.n_patterns):
+            cx, cy, th = (params[:, k, i][:, None, None] for i in range(3))
+            dx, dy = x - cx, y - cy
+            u = dx * np.cos(th) + dy * np.sin(th)
+            v = -dx * np.sin(th) + dy * np.cos(th)
+            out += np.exp(-u ** 2 / (2 * sx ** 2) - v ** 2 / (2 * sy ** 2))
+        return (self.contrast * out).astype(np.float32)

@@ -1,0 +1,131 @@
+"""GCAL kernels (Stevens, Law, Antolík & Bednar 2013): known answers and a numpy reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cortexsim.features.gcal_stimuli import ElongatedGaussians
+from cortexsim.kernels.gcal_geometry import disk_offsets, gaussian_on, lateral_inside, make_geometry
+from cortexsim.models.gcal_network import GCALNetwork, GCALParams, lgn_kernels
+from gcal_reference import iteration_reference, lgn_reference
+
+# small sheets: V1 10 x 10, LGN and retina at density 12 (the fields still span several units)
+TINY = dict(v1_density=10.0, lgn_density=12.0, retina_density=12.0)
+
+
+def _images(geom, n, seed, contrast=1.0):
+    src = ElongatedGaussians(contrast=contrast)
+    return src.render(src.sample(n, np.random.default_rng(seed)), geom.retina_centres)
+
+
+def test_disk_offsets_are_the_lattice_points_inside_the_radius():
+    d = disk_offsets(0.25, 8.0)  # radius 2 units: the 13 lattice points with dy^2 + dx^2 <= 4
+    assert d.size == 13
+    assert set(zip(d.dy.tolist(), d.dx.tolist())) == {(y, x) for y in range(-2, 3) for x in range(-2, 3)
+                                                      if y * y + x * x <= 4}
+
+
+def test_lgn_fields_sum_as_designed():
+    geom = make_geometry(**TINY)
+    dog, gcw = lgn_kernels(geom, GCALParams())
+    assert abs(float(dog.sum())) < 1e-6          # centre minus surround, both L1-normalised
+    assert dog[(geom.lgn_field.dy == 0) & (geom.lgn_field.dx == 0)][0] > 0  # ON centre
+    assert float(gcw.sum()) == pytest.approx(1.0, abs=1e-6)
+    assert float(gaussian_on(geom.aff_field, 12.0, 0.1).sum()) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("gain_control", [True, pytest.param(False, marks=pytest.mark.slow)])
+def test_uniform_retina_gives_no_lgn_response(cpu, gain_control):
+    geom = make_geometry(**TINY)
+    net = GCALNetwork(geom, GCALParams(gain_control=gain_control))
+    on, off = net.lgn_activity(np.full((geom.n_retina, geom.n_retina), 0.8, np.float32))
+    assert np.abs(on).max() < 1e-4 and np.abs(off).max() < 1e-4
+    # and an oriented pattern does drive both sheets
+    on, off = net.lgn_activity(_images(geom, 1, 0)[0])
+    assert on.max() > 0.05 and off.max() > 0.05
+
+
+@pytest.mark.parametrize("gain_control", [True, pytest.param(False, marks=pytest.mark.slow)])
+def test_one_iteration_matches_numpy_reference(arch, gain_control):
+    geom = make_geometry(**TINY)
+    p = GCALParams(gain_control=gain_control, lgn_strength=14.0 if gain_control else 2.33,
+                   aff_strength=1.5 if gain_control else 1.0)
+    net = GCALNetwork(geom, p)
+    net.initialize(np.random.default_rng(5))
+    before = net.get_arrays()
+    img = _images(geom, 1, 7)[0]
+    dog, gcw = lgn_kernels(geom, p)
+    on_ref, off_ref = lgn_reference(geom, p, img, dog, gcw)
+    on, off = net.lgn_activity(img)
+    np.testing.assert_allclose(on, on_ref, rtol=2e-4, atol=1e-5)
+    np.testing.assert_allclose(off, off_ref, rtol=2e-4, atol=1e-5)
+    act_ref, after_ref = iteration_reference(geom, p, img, dog, gcw, before)
+    assert act_ref.max() > 0  # the reference is not trivially zero
+    np.testing.assert_allclose(net.respond(img[None])[0], act_ref, rtol=1e-3, atol=1e-4)
+    net.train(img[None])
+    after = net.get_arrays()
+    for name in after:
+        np.testing.assert_allclose(after[name], after_ref[name], rtol=1e-3, atol=1e-6, err_msg=name)
+    assert not np.allclose(after["w_aff"], before["w_aff"])  # learning happened
+
+
+def test_normalisation_keeps_each_field_sum(cpu):
+    geom = make_geometry(**TINY)
+    net = GCALNetwork(geom, GCALParams(aff_lr=5.0, inh_lr=5.0))  # large rates: large changes to renormalise
+    net.initialize(np.random.default_rng(1))
+    before = net.get_arrays()
+    net.train(_images(geom, 20, 2))
+    w = net.get_arrays()
+    np.testing.assert_allclose(w["w_aff"].sum(axis=(1, 2)), 1.0, atol=1e-5)   # ON and OFF jointly
+    np.testing.assert_allclose(w["w_inh"].sum(axis=1), 1.0, atol=1e-5)
+    np.testing.assert_array_equal(w["w_exc"], before["w_exc"])                  # not learned
+    outside = ~lateral_inside(geom.n_v1, geom.inh_field)
+    assert np.all(w["w_inh"][outside] == 0)  # no weight grows on a connection that does not exist
+    assert np.abs(w["w_aff"] - before["w_aff"]).max() > 1e-3
+
+
+def test_settling_without_lateral_connections_is_the_afferent_response(cpu):
+    geom = make_geometry(**TINY)
+    p = GCALParams(exc_strength=0.0, inh_strength=0.0)
+    net = GCALNetwork(geom, p)
+    net.initialize(np.random.default_rng(3))
+    img = _images(geom, 1, 4)[0]
+    on, off = net.lgn_activity(img)
+    st = net.get_arrays()
+    rows = geom.v1_to_lgn
+    a = geom.aff_field
+    pre = np.stack([np.stack([src[np.ix_(rows + a.dy[q], rows + a.dx[q])] for q in range(a.size)], -1)
+                    for src in (on, off)], axis=2).reshape(-1, 2, a.size)
+    expected = np.maximum(p.aff_strength * (st["w_aff"] * pre).sum(axis=(1, 2)) - st["theta"], 0)
+    got = net.respond(img[None])[0].ravel()
+    assert expected.max() > 0
+    np.testing.assert_allclose(got, expected, rtol=1e-4, atol=1e-6)
+
+
+def test_homeostatic_threshold_moves_toward_target(cpu):
+    geom = make_geometry(**TINY)
+    mu = 0.024
+    net = GCALNetwork(geom, GCALParams(mu=mu))
+    net.initialize(np.random.default_rng(0))
+    theta0 = net.theta.to_numpy().copy()
+    net.train(_images(geom, 30, 1))            # strong input: activity far above mu
+    a1, th1 = net.avg.to_numpy(), net.theta.to_numpy()
+    assert a1.mean() > mu and th1.mean() > theta0.mean()
+    blank = np.zeros((30, geom.n_retina, geom.n_retina), np.float32)
+    net.train(blank)                            # no input: no activity, the average decays
+    a2, th2 = net.avg.to_numpy(), net.theta.to_numpy()
+    assert np.all(a2 < a1 + 1e-7)
+    # once the smoothed activity is below mu the threshold falls
+    below = a2 < mu
+    net.train(blank[:5])
+    assert below.any() and np.all(net.theta.to_numpy()[below] < th2[below])
+
+
+def test_fixed_threshold_without_homeostasis(cpu):
+    geom = make_geometry(**TINY)
+    net = GCALNetwork(geom, GCALParams(homeostasis=False, gain_control=False, lgn_strength=2.33,
+                                       aff_strength=1.0))
+    net.initialize(np.random.default_rng(0))
+    net.train(_images(geom, 10, 1))
+    np.testing.assert_array_equal(net.theta.to_numpy(), np.float32(0.15))
