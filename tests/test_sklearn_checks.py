@@ -2,7 +2,10 @@
 
 The instances are small (a few units, a few hundred online steps) so that the
 whole set runs in under a minute on the cpu; the same checks on the other test
-archs (``CORTEXSIM_TEST_ARCHS``, e.g. vulkan) are marked slow.  The checks that
+archs (``CORTEXSIM_TEST_ARCHS``, e.g. vulkan) are marked slow, and there run on the
+SOM, the elastic net and the neural gas only: the three kernel families with a
+parallel GPU mode (the TRN adds the CHL graph to the neural gas's kernels; the
+local maps' kernels are serial ones), which keeps CI within its 30 minutes.  The checks that
 cannot pass are listed below with the reason; they run as strict xfails, so one
 that starts to pass is reported.  (scikit-learn itself skips the array-API and pandas checks when
 those are not installed; it says so in the test report.)
@@ -64,7 +67,7 @@ def test_scikit_learn_estimator_checks(estimator, check):
 
 
 @pytest.mark.slow
-@parametrize_with_checks([e for a in TEST_ARCHS if a != "cpu" for e in estimators(a)],
+@parametrize_with_checks([e for a in TEST_ARCHS if a != "cpu" for e in estimators(a)[:3]],
                          expected_failed_checks=expected_failed_checks, xfail_strict=True)
 def test_scikit_learn_estimator_checks_on_the_gpu_path(estimator, check):
     """The same on the other test archs (vulkan through lavapipe, here): ``-m slow``."""

@@ -33,6 +33,17 @@ import taichi as ti
 
 from .blocks import BLOCK, argmin_of_partials, blocked_levels
 
+#: Sheets with more units than this update the window only (``windowed_sheet``).  A loop
+#: whose length is read on the device is launched as a fixed grid (Taichi's default for a
+#: dynamic range), so below about that many units the loop over all N is the cheaper one:
+#: on lavapipe a 30 x 30 test sheet ran 14x slower windowed (65 s against 4.7 s).
+WINDOW_MIN_UNITS = 65_536
+
+
+def windowed_sheet(n_units: int, sheet: SimpleNamespace) -> SimpleNamespace | None:
+    """``sheet`` for a sheet large enough that the windowed update pays, else None."""
+    return sheet if n_units > WINDOW_MIN_UNITS else None
+
 
 class ParallelOnlineKernel:
     """Online steps of one sheet in the parallel mode, ``unroll`` steps per launch.

@@ -28,7 +28,7 @@ from functools import lru_cache
 import taichi as ti
 
 from .blocks import make_blocks
-from .parallel_online import ParallelOnlineKernel
+from .parallel_online import ParallelOnlineKernel, windowed_sheet
 from .sheet_lattice import disc_half_width, make_lattice, make_neighborhood, make_truncated_window
 from .som_two_core import TwoCoreSomKernel
 
@@ -113,7 +113,7 @@ class SomKernel:
         # parallel mode: the blocked arg-min of eq. [1], then eq. [7] for all units
         self._parallel = ParallelOnlineKernel(N, D, M, ops, ops.scan_argmin, lattice_d2,
                                               make_neighborhood("gaussian"), trunc, unroll,
-                                              sheet=make_lattice(H, W, torus, "rectangular"))
+                                              sheet=windowed_sheet(N, make_lattice(H, W, torus, "rectangular")))
         self._train_serial = train_serial
         self._h_row = None
 

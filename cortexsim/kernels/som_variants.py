@@ -33,7 +33,7 @@ from functools import lru_cache
 import taichi as ti
 
 from .blocks import make_blocks, make_scan_argmin
-from .parallel_online import ParallelOnlineKernel
+from .parallel_online import ParallelOnlineKernel, windowed_sheet
 from .sheet_lattice import NEIGHBORHOODS, make_lattice, make_neighborhood, support_radius
 from .som_metrics import make_metric
 from .som_missing import make_missing_metric, make_missing_moves
@@ -81,7 +81,8 @@ class SomVariantKernel:
                             ops.move_toward(w, j, v, eps[t] * h_of(d2, sg))  # eq. [7]
 
         # parallel mode: the blocked arg-min with this metric's scan, then eq. [7] for all units
-        self._parallel = ParallelOnlineKernel(N, D, M, ops, nearest, sheet.d2, h_of, reach, unroll, sheet=sheet)
+        self._parallel = ParallelOnlineKernel(N, D, M, ops, nearest, sheet.d2, h_of, reach, unroll,
+                                              sheet=windowed_sheet(N, sheet))
         self._train_serial = train_serial
 
     def train(self, w, x, sigma, eps, winners, t0: int, t1: int) -> None:
