@@ -17,10 +17,10 @@ import pytest
 from scipy.optimize import lsq_linear
 
 from cortexsim.errors import ConfigError
-from cortexsim.robot.controllers import load_settings
 from cortexsim.robot.controllers.plant import Observation
 from cortexsim.robot.controllers.settings import command_box
 from cortexsim.robot.controllers.trn import TRNController, box_constrained_step, secant_update
+from test_robot_trn_correction_jacobian import settings as trn_settings
 
 N_UNITS = 12
 
@@ -41,12 +41,8 @@ class ClippingPlant:
 
 
 def settings(**ctrl):
-    return load_settings({"arm": {"preset": "softarm_3dof.toml"},
-                          "workspace": {"pressure_low": [-2.0] * 3, "pressure_high": [2.0] * 3},
-                          "controller": {"kind": "trn", "n_units": N_UNITS, "n_steps": 10, "tolerance_px": 0.0,
-                                         "lam": [5.0, 0.5], "epsilon": [0.3, 0.05], "coop_range": [4.0, 0.5],
-                                         "theta_epsilon": [0.5, 0.3], "jacobian_epsilon": [0.5, 0.3],
-                                         "explore": [0.3, 0.1], "n_corrections": 8, **ctrl}})
+    """test_robot_trn_correction_jacobian's tiny TRN preset, with 8 corrections."""
+    return trn_settings(**{"n_corrections": 8, **ctrl})
 
 
 def controller(flip_dof=None, **ctrl):
