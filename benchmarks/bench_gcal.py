@@ -8,14 +8,16 @@ normalisation and the homeostatic threshold.
 
     python benchmarks/bench_gcal.py                 # the preset's density, 300 iterations
     python benchmarks/bench_gcal.py --quick         # a smoke test
+    python benchmarks/bench_gcal.py --warmup 3000   # timed once the map has begun to form
     python benchmarks/bench_gcal.py --density 98 --arch cuda
 
-Peers: the numpy implementation is tests/gcal_reference.py (float64, whole-sheet shifts:
-an independent transcription of the equations, not an optimised code).  Topographica
+Peers, measured in the same run: the dense settling loop (every lateral connection, as
+cortexsim did before the sparse one: ``GCALNetwork(sparse=False)``), and the numpy
+implementation of tests/gcal_reference.py (float64, whole-sheet shifts: an independent
+transcription of the equations, not an optimised code).  Topographica
 0.9.8 runs only on Python 2 and is not run here: its GCAL notebook reports about 7
 minutes for 20,000 iterations at its demo density on an Intel i5, i.e. ~21 ms per
 iteration; that row is a published figure from other hardware, not a measurement.
-The CPU time column is the process's user+system time per iteration (all threads).
 """
 
 from __future__ import annotations
@@ -37,21 +39,45 @@ def _preset_density() -> float:
     return float(load_preset(ROOT / "scenes" / "gcal.toml")["gcal"]["v1_density"])
 
 
-def _time_cortexsim(density: float, n: int, arch: str) -> tuple[float, float, float]:
-    """(wall ms/iter, cpu ms/iter, compile+first-iteration s)."""
+def _time_cortexsim(density: float, n: int, arch: str, chunk: int, warmup: int) -> tuple[dict, float, float]:
+    """Both settling loops on the same network, initial weights and stimuli, in alternating chunks of
+    ``chunk`` iterations (so a shared machine's load falls on both alike).  Returns ({"sparse": ...,
+    "dense": ...} each (mean, median chunk, best chunk) wall ms/iteration, rendering the stimuli
+    included), the compile + first-iterations time, and the sparse path's fraction of V1 units
+    active after settling.  ``warmup``: iterations trained first (untimed; both paths start from
+    those weights), since V1's activity, and so the sparse path's work, falls as the map forms."""
     from cortexsim import backend
     from cortexsim.models.gcal import GCAL
+    from cortexsim.models.gcal_network import GCALNetwork
 
     backend.init(arch)
-    m = GCAL(v1_density=density, n_iterations=n, random_state=0, arch=arch)
+    m = GCAL(v1_density=density, n_iterations=n, random_state=0, arch=arch).initialize()
+    geom, params, src = m.geometry_, m.params_, m.source_
+    if warmup:
+        m.train_steps(None, warmup)
+    start_state = m.get_state()
+    stimuli = m.block_stimuli(warmup // 4096 + 1)
     t0 = time.perf_counter()
-    m.initialize()
-    m.train_steps(None, 2)
+    nets = {}
+    for kind in ("sparse", "dense"):
+        net = GCALNetwork(geom, params, sparse=kind == "sparse")
+        net.set_arrays(start_state)
+        net.train(src.render(stimuli[:2], geom.retina_centres))
+        nets[kind] = net
+    nets["dense"].theta.to_numpy()
     first = time.perf_counter() - t0
-    w0, c0 = time.perf_counter(), time.process_time()
-    m.train_steps(None, n)
-    _ = m.threshold_  # waits for the device
-    return (time.perf_counter() - w0) / n * 1e3, (time.process_time() - c0) / n * 1e3, first
+    times: dict[str, list[float]] = {k: [] for k in nets}
+    active = []
+    for start in range(2, n + 2, chunk):
+        part = stimuli[start % len(stimuli):][:chunk]
+        for kind, net in nets.items():
+            w0 = time.perf_counter()
+            net.train(src.render(part, geom.retina_centres))
+            net.theta.to_numpy()  # waits for the device
+            times[kind].append((time.perf_counter() - w0) / len(part) * 1e3)
+        active.append(float(np.mean(nets["sparse"].v1_activity() > 0)))
+    out = {k: (float(np.mean(v)), float(np.median(v)), float(np.min(v))) for k, v in times.items()}
+    return out, first, float(np.mean(active))
 
 
 def _time_numpy(density: float, n: int) -> float:
@@ -82,21 +108,31 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--iterations", type=int, default=300)
     ap.add_argument("--numpy-iterations", type=int, default=5)
     ap.add_argument("--arch", default="cpu")
+    ap.add_argument("--chunk", type=int, default=10, help="iterations per timed chunk")
+    ap.add_argument("--warmup", type=int, default=0,
+                    help="iterations trained before timing (e.g. 3000: a forming map, sparser activity)")
     ap.add_argument("--quick", action="store_true", help="a few iterations only")
     args = ap.parse_args(argv)
     density = _preset_density() if args.density is None else args.density
     n = 20 if args.quick else args.iterations
     n_np = 1 if args.quick else args.numpy_iterations
-    wall, cpu, first = _time_cortexsim(density, n, args.arch)
+    timed, first, active = _time_cortexsim(density, n, args.arch, args.chunk, 0 if args.quick else args.warmup)
     np_ms = _time_numpy(density, n_np)
-    print(f"GCAL, V1 density {density:g} on 1 x 1 (LGN, retina 24), 16 settling steps; "
-          f"cortexsim compile + 2 iterations: {first:.1f} s")
-    print(f"{'implementation':<44} {'ms/iter':>9} {'cpu ms/iter':>12} {'cortexsim faster by':>20}")
-    print(f"{'cortexsim (' + args.arch + f', {n} iterations)':<44} {wall:9.2f} {cpu:12.2f} {'1.0x':>20}")
-    print(f"{f'numpy reference ({n_np} iterations)':<44} {np_ms:9.1f} {'':>12} {np_ms / wall:19.1f}x")
-    print(f"{'Topographica 0.9.8 (published, other hardware)':<44} {TOPOGRAPHICA_MS:9.1f} {'':>12} "
-          f"{TOPOGRAPHICA_MS / wall:19.1f}x")
-    print("Topographica's figure is from its GCAL notebook (~7 min / 20,000 iterations, Intel i5, its demo "
+    sparse = timed["sparse"][0]
+    print(f"GCAL, V1 density {density:g} on 1 x 1 (LGN, retina 24), 16 settling steps, {n} iterations each "
+          f"in alternating chunks of {args.chunk} ({args.arch}) after {args.warmup} untimed; "
+          f"compile + 2 iterations: {first:.1f} s; "
+          f"V1 units active after settling: {100 * active:.1f} %")
+    print(f"{'implementation':<50} {'ms/iter':>8} {'median':>8} {'best':>8} {'cortexsim sparse faster by':>27}")
+    rows = (("cortexsim, sparse settling (the default)", timed["sparse"]),
+            ("cortexsim, dense settling (every connection)", timed["dense"]))
+    for name, (mean, med, best) in rows:
+        print(f"{name:<50} {mean:8.2f} {med:8.2f} {best:8.2f} {mean / sparse:26.1f}x")
+    print(f"{f'numpy reference ({n_np} iterations)':<50} {np_ms:8.1f} {'':>8} {'':>8} {np_ms / sparse:26.1f}x")
+    print(f"{'Topographica 0.9.8 (published, other hardware)':<50} {TOPOGRAPHICA_MS:8.1f} {'':>8} {'':>8} "
+          f"{TOPOGRAPHICA_MS / sparse:26.1f}x")
+    print("ms/iter: mean wall-clock time per iteration, rendering the stimuli included; median and best: of the "
+          "chunks.  Topographica's figure is from its GCAL notebook (~7 min / 20,000 iterations, Intel i5, its demo "
           "density); not measured here.")
     return 0
 

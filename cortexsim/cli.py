@@ -6,6 +6,7 @@
     cortexsim presets                   # the built-in presets, a line each
     cortexsim --version
     cortexsim analyse RUN_DIR / compare RUN_DIR...   (cortexsim.analysis.cli)
+    cortexsim animate RUN_DIR [--out F.gif|.mp4]     (cortexsim.formation)
     cortexsim sweep PRESET --param PATH=a:b:n ...     (cortexsim.sweeps.cli)
     cortexsim robot demo|train|evaluate ...           (cortexsim.robot.cli)
 
@@ -31,6 +32,7 @@ EXTENSIONS: dict[str, str] = {
     "analyse": "cortexsim.analysis.cli:register",       # analyse, compare
     "sweep": "cortexsim.sweeps.cli:register",           # sweep
     "robot": "cortexsim.cli:_register_robot",           # robot demo/train/evaluate
+    "animate": "cortexsim.formation:register",          # animate (a film of the map forming)
 }
 
 

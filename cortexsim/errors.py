@@ -36,3 +36,22 @@ class BackendError(CortexsimError, RuntimeError):
 
 class RenderingError(CortexsimError, RuntimeError):
     """No working OpenGL for offscreen rendering; the message says what to install."""
+
+
+def run_subcommands(register, description: str, argv=None) -> int:
+    """A module's subcommands run on their own (``python -m ...``), with the main CLI's error style.
+
+    ``register(subparsers)`` adds the subcommands, each setting ``func``; a :class:`CortexsimError`
+    becomes one ``error: ...`` line on stderr and exit status 2, as ``cortexsim`` itself does.
+    """
+    import argparse
+    import sys
+
+    parser = argparse.ArgumentParser(prog="cortexsim", description=description)
+    register(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except CortexsimError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2

@@ -49,7 +49,9 @@ SCHEMA = {
                            doc="side of the central square analysed"),
     "grating_frequency": Field(float, 2.4, check=_in(0, 1e3, low_open=True), describe="in (0, 1000] cycles per unit"),
     "n_orientations": Field(int, 8, check=lambda v: 8 <= v <= 180, describe="an integer in [8, 180]"),
-    "n_phases": Field(int, 4, check=lambda v: 4 <= v <= 64, describe="an integer in [4, 64]"),
+    # 16, not 4: a unit's peak over 4 phases falls 0-29 % short of its true peak, by an amount that
+    # depends on its position and the orientation (phase sampling), which moves its measured preference
+    "n_phases": Field(int, 16, check=lambda v: 4 <= v <= 64, describe="an integer in [4, 64]"),
 }
 
 #: float32 numbers per V1 unit besides its fields (thresholds, averages, activities).

@@ -53,6 +53,7 @@ FIGURES: tuple[Run, ...] = (
     Run("fig6_softarm"),
     Run("fig7_characteristics"),
     Run("fig_som_vs_elastic_net"),
+    Run("fig_model_comparison"),             # SOM, elastic net and GCAL (trains 3 GCAL seeds, ~15 min each)
     Run("fig_som_digits"),                   # the SOM as a general tool, beside MiniSom
     Run("fig_mackey_glass", (), ("--replot",)),
     Run("fig11_long_drift", ("--protocol",), ("--replot",)),

@@ -18,13 +18,12 @@ unrecorded one.  Each frame shows
 
 Outputs by suffix (:data:`FORMATS`): ``.png`` an image strip, one row per movement (the
 settled frame the controller saw); ``.gif`` an animation (Pillow, which matplotlib
-requires); ``.mp4`` / ``.avi`` a video through OpenCV (``mp4v`` / ``MJPG``).  Every file is
-written atomically.
+requires); ``.mp4`` / ``.avi`` a video through OpenCV (``mp4v`` / ``MJPG``); the writers are
+:mod:`cortexsim.viz.video`'s, shared with ``cortexsim animate``.  Every file is written atomically.
 """
 
 from __future__ import annotations
 
-import io
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -36,12 +35,10 @@ import numpy as np
 
 from cortexsim.errors import ConfigError, CortexsimError
 from cortexsim.io import atomic_write_bytes
-
-from .output import write_atomic
+from cortexsim.viz.video import encode_gif, encode_png, write_via_temp_file, write_video_file
 
 #: output suffix -> what is written
 FORMATS = {".png": "image strip", ".gif": "animation", ".mp4": "video", ".avi": "video"}
-VIDEO_CODECS = {".mp4": "mp4v", ".avi": "MJPG"}
 BANNER_PX = 22                      # height of the text band above the two camera views
 TARGET_RGB, GRIPPER_RGB, TRAIL_RGB = (255, 220, 0), (0, 255, 0), (255, 0, 255)
 INSET_PX, ZOOM = 24, 4              # the zoomed inset: a 24 px square about the target, 4x
@@ -232,43 +229,6 @@ def record_reaches(controller, plant, targets, fps: float | None) -> ReachRecord
 
 
 # ------------------------------------------------------------------------ writing
-def _encode_png(image: np.ndarray) -> bytes:
-    ok, buf = cv2.imencode(".png", cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
-    if not ok:
-        raise CortexsimError("OpenCV could not encode the PNG image strip")
-    return buf.tobytes()
-
-
-def _encode_gif(frames: list[np.ndarray], fps: float) -> bytes:
-    try:
-        from PIL import Image
-    except ImportError:  # Pillow comes with matplotlib; a stripped install may lack it
-        raise ConfigError("--out", "writing a .gif needs Pillow (pip install pillow); use .png or .mp4") from None
-    # One palette for all frames (from the first and the last): the static background then
-    # keeps its colours from frame to frame, and the GIF stores only the changed rectangles.
-    sample = Image.fromarray(np.vstack([frames[0], frames[-1]]))
-    palette = sample.quantize(colors=255, method=Image.Quantize.MEDIANCUT)
-    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
-    buf = io.BytesIO()
-    images[0].save(buf, format="GIF", save_all=True, append_images=images[1:],
-                   duration=max(20, int(round(1000.0 / fps))), loop=0)
-    return buf.getvalue()
-
-
-def _write_video(tmp: Path, frames: list[np.ndarray], fps: float) -> None:
-    suffix = tmp.suffix.lower()
-    h, w = frames[0].shape[:2]
-    writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*VIDEO_CODECS[suffix]), float(fps), (w, h))
-    if not writer.isOpened():
-        raise ConfigError("--out", f"OpenCV cannot encode {suffix} ({VIDEO_CODECS[suffix]}) on this "
-                                   "system (codec missing); use --out NAME.gif or NAME.png")
-    try:
-        for f in frames:
-            writer.write(cv2.cvtColor(f, cv2.COLOR_RGB2BGR))
-    finally:
-        writer.release()
-
-
 def write_output(path: str | Path, frames: list[np.ndarray], rows: list[np.ndarray], fps: float) -> int:
     """Write ``frames`` (an animation or video) or ``rows`` (stacked into an image strip) by
     ``path``'s suffix, atomically; returns the number of frames (or rows) written."""
@@ -277,14 +237,14 @@ def write_output(path: str | Path, frames: list[np.ndarray], rows: list[np.ndarr
     if kind == "image strip":
         if not rows:
             raise CortexsimError("nothing to write: no movement was made")
-        atomic_write_bytes(path, _encode_png(np.vstack(rows)))
+        atomic_write_bytes(path, encode_png(np.vstack(rows)))
         return len(rows)
     if not frames:
         raise CortexsimError("nothing to write: no frame was recorded")
     if kind == "animation":
-        atomic_write_bytes(path, _encode_gif(frames, fps))
+        atomic_write_bytes(path, encode_gif(frames, fps))
     else:
-        write_atomic(path, lambda tmp: _write_video(tmp, frames, fps))
+        write_via_temp_file(path, lambda tmp: write_video_file(tmp, frames, fps))
     return len(frames)
 
 

@@ -11,11 +11,10 @@ OpenGL backend ``MUJOCO_GL`` (it renders them).
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
-from cortexsim.io import atomic_write_bytes, atomic_write_json, versions
+from cortexsim.io import atomic_write_json, versions
 
 
 def robot_versions() -> dict[str, str]:
@@ -27,12 +26,10 @@ def robot_versions() -> dict[str, str]:
 
 def write_atomic(path: str | Path, write: Callable[[Path], None]) -> Path:
     """Call ``write(tmp)`` on a temporary file with ``path``'s name (so its suffix chooses the
-    format), then move its bytes into place atomically (:func:`cortexsim.io.atomic_write_bytes`)."""
-    path = Path(path)
-    with tempfile.TemporaryDirectory(prefix="cortexsim-") as tmp_dir:
-        tmp = Path(tmp_dir) / path.name
-        write(tmp)
-        return atomic_write_bytes(path, tmp.read_bytes())
+    format), then move its bytes into place atomically (:func:`cortexsim.viz.video.write_via_temp_file`)."""
+    from cortexsim.viz.video import write_via_temp_file
+
+    return write_via_temp_file(path, write)
 
 
 def write_sidecar(path: str | Path, record: dict[str, Any]) -> Path:

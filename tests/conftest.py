@@ -31,6 +31,15 @@ if "vulkan" not in TEST_ARCHS:  # say so, never skip silently
           "(install mesa-vulkan-drivers libvulkan1 for lavapipe)", file=sys.stderr)
 
 
+def pytest_xdist_auto_num_workers(config) -> int:
+    """``-n auto`` (pyproject addopts): one worker a core this process may use, at most four.
+
+    Most of a test's time is Taichi compiling on one thread, so a worker a core pays; beyond
+    four, the workers' own Taichi thread pools and their compilations contend for memory.
+    """
+    return max(1, min(4, len(os.sched_getaffinity(0))))
+
+
 @pytest.fixture(params=TEST_ARCHS)
 def arch(request) -> str:
     """Initialise Taichi on each test arch in turn (re-initialising when it changes)."""

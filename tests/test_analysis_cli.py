@@ -17,6 +17,9 @@ from cortexsim.errors import ConfigError, CortexsimError
 from cortexsim.presets import load_preset, with_overrides
 from cortexsim.runner import RunInterrupted, start_run
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('analysis_cli')
+
 PRESET = Path(__file__).resolve().parents[1] / "scenes" / "v1_orientation_ocularity.toml"
 
 

@@ -12,6 +12,9 @@ from cortexsim.analysis import (
 from cortexsim.analysis.synthetic import bandpass_field, bandpass_od
 from cortexsim.errors import ConfigError
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('analysis_stats')
+
 
 @pytest.fixture(scope="module")
 def maps():

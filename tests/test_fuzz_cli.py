@@ -22,6 +22,9 @@ from cortexsim.cli import main
 from cortexsim.io import atomic_save_npz
 from fuzz_support import CASES, report_cases
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('fuzz_cli')
+
 report = pytest.fixture(scope="module", autouse=True)(report_cases)
 
 TINY = """

@@ -24,6 +24,9 @@ from hypothesis import strategies as st
 from fuzz_support import (MUTATIONS, PRESETS, added_key, dotted, field_name, fields, judge, replaced,
                           report_cases, tables, write)
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('fuzz_inputs')
+
 FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 

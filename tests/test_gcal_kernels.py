@@ -129,3 +129,43 @@ def test_fixed_threshold_without_homeostasis(cpu):
     net.initialize(np.random.default_rng(0))
     net.train(_images(geom, 10, 1))
     np.testing.assert_array_equal(net.theta.to_numpy(), np.float32(0.15))
+
+
+
+def test_sparse_settling_over_iterations_matches_numpy(arch):
+    # The default kernels read only active V1 (and LGN ON) units and skip sums that cannot lift a
+    # unit above threshold: four iterations against the float64 numpy transcription.
+    geom = make_geometry(**TINY)
+    p = GCALParams()
+    net = GCALNetwork(geom, p)
+    net.initialize(np.random.default_rng(8))
+    state = {k: v.astype(np.float64) for k, v in net.get_arrays().items()}
+    dog, gcw = lgn_kernels(geom, p)
+    for img in _images(geom, 4, 9):
+        act_ref, state = iteration_reference(geom, p, img, dog, gcw, state)
+        net.train(img[None])
+    final = net.v1_activity()
+    assert 0 < np.mean(final > 0) < 0.9  # sparse: some units active, many exactly 0
+    np.testing.assert_allclose(final, act_ref, rtol=1e-3, atol=1e-4)
+    got = net.get_arrays()
+    for name in got:
+        np.testing.assert_allclose(got[name], state[name], rtol=1e-3, atol=1e-6, err_msg=name)
+    from cortexsim.errors import ConfigError
+
+    got["w_inh"][0, 0] = -0.1  # the skipped inhibitory sums rely on w_inh >= 0
+    with pytest.raises(ConfigError, match="w_inh"):
+        net.set_arrays(got)
+
+
+@pytest.mark.slow
+def test_sparse_and_dense_settling_agree_over_iterations(cpu):
+    geom = make_geometry(**TINY)
+    nets = [GCALNetwork(geom, GCALParams(), sparse=s) for s in (True, False)]
+    imgs = _images(geom, 10, 3)
+    for net in nets:
+        net.initialize(np.random.default_rng(2))
+        net.train(imgs)
+    a, b = (net.get_arrays() for net in nets)
+    for name in a:
+        np.testing.assert_allclose(a[name], b[name], rtol=1e-3, atol=1e-6, err_msg=name)
+    np.testing.assert_allclose(nets[0].respond(imgs[:3]), nets[1].respond(imgs[:3]), rtol=1e-3, atol=1e-4)

@@ -87,3 +87,44 @@ def test_stability_index_known_values():
     assert stability_index((a + np.pi / 8) % np.pi, a) == pytest.approx(0.5)
     with pytest.raises(ConfigError):
         stability_index(a[:3], a)
+
+
+def test_phase_sampling_sets_the_measurement_noise():
+    """Units at different positions (as a sheet's are): the grating's phase at a unit's centre
+    then depends on the orientation, so with 4 phases its peak over phase falls short of the
+    true peak by up to 1 - cos(45 deg), differently per orientation, which moves the measured
+    preference of a weakly tuned unit by degrees; 16 phases (the GCAL presets' protocol) find
+    it to a fraction of a degree whatever the phases' offset (measured: 4 phases 3.9-5.1 deg
+    worst, 16 phases 0.2 deg)."""
+    c = np.linspace(-1, 1, 49)
+    y, x = np.meshgrid(c, c, indexing="ij")
+    rng = np.random.default_rng(3)
+    true = rng.uniform(0, np.pi, 60)
+    cx, cy = rng.uniform(-0.5, 0.5, (2, 60))
+    f = 2.4
+    filters = np.stack([np.exp(-((x - a) ** 2 + (y - b) ** 2) / (2 * 0.1 ** 2))
+                        * np.cos(2 * np.pi * f * (-(x - a) * np.sin(t) + (y - b) * np.cos(t)))
+                        for t, a, b in zip(true, cx, cy)])
+    grating = image_responder(lambda im: np.maximum(np.einsum("nij,kij->nk", im - 0.5, filters), 0), c, frequency=f)
+
+    def worst_error_deg(n_phases: int, offset: float) -> float:
+        m = measure_orientation(lambda th, ph: grating(th, ph + offset), 8, n_phases)
+        return float(np.degrees(_angle_diff(m.preference, true)).max())
+
+    fine = max(worst_error_deg(16, off) for off in (0.0, np.pi / 16))
+    coarse = min(worst_error_deg(4, off) for off in (0.0, np.pi / 4))
+    assert fine < 0.5
+    assert coarse > 2.0
+
+
+def test_stability_index_matches_the_unit_interval_form():
+    """Stevens et al.'s SI with preferences scaled to [0, 1) (difference folded into [0, 0.5]):
+    SI = 2 (1 - 2 mean(d) - 0.5), the same number as the radian form."""
+    from cortexsim.analysis.gratings import stability_index
+
+    rng = np.random.default_rng(5)
+    a = rng.uniform(0, np.pi, (30, 30))
+    b = (a + rng.normal(0, 0.4, a.shape)) % np.pi
+    d = np.abs(a - b) / np.pi
+    d = np.where(d >= 0.5, 1 - d, d)
+    assert stability_index(a, b) == pytest.approx(2 * ((1 - 2 * d.mean()) - 0.5), abs=1e-12)

@@ -28,6 +28,9 @@ import tomli_w
 from cortexsim.io import LOCK_NAME, FolderBusy, folder_lock, load_npz
 from cortexsim.presets import load_preset, validate_preset, with_overrides
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('kill_resume')
+
 ROOT = Path(__file__).resolve().parents[1]
 # A tiny sheet trained long enough (a few seconds) to be killed mid-run, checkpointing often.
 RUN = {

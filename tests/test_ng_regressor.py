@@ -14,6 +14,9 @@ from cortexsim.datasets import delay_embed, mackey_glass
 from cortexsim.errors import ConfigError
 from cortexsim.models.local_map_refine import nearest_units
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('ng_regressor')
+
 
 def piecewise_linear(u: np.ndarray, k: int) -> np.ndarray:
     """A continuous function of k linear pieces of equal width on [-1, 1]."""

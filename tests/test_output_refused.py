@@ -28,6 +28,9 @@ from cortexsim.cli import main
 from cortexsim.io import OutputError, atomic_write_text, load_npz
 from cortexsim.presets import validate_preset
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('output_refused')
+
 RUN = {
     "experiment": {"name": "full", "seed": 4, "arch": "cpu"},
     "sheet": {"shape": [10, 10]},

@@ -15,6 +15,9 @@ from cortexsim.robot.cli import main
 from cortexsim.robot.demo_video import BANNER_PX, output_format
 from robot_tiny import write_tiny_preset
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_demo_video')
+
 GL_OK, GL_REASON = gl.available()
 needs_gl = pytest.mark.skipif(not GL_OK, reason=f"rendering tests skipped: {GL_REASON}")
 VIEW_H, VIEW_W = 240, 320      # the 3-DoF preset's cameras

@@ -17,6 +17,9 @@ from cortexsim.robot.scene import SCENES_DIR
 from cortexsim.robot.vision import (BLUE, ColourThreshold, RedThreshold, blob_orientation, colour_mask,
                           jpeg_round_trip, locate_object, red_mask)
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_grasp_learned')
+
 GL_OK, GL_REASON = gl.available()
 needs_gl = pytest.mark.skipif(not GL_OK, reason=f"rendering tests skipped: {GL_REASON}")
 GRASP_PRESET = SCENES_DIR / "softarm_grasp.toml"

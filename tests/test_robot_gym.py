@@ -21,6 +21,9 @@ from cortexsim.robot.policies import RandomPolicy, evaluate_policy, run_episode
 from cortexsim.robot.scene import SCENES_DIR
 from robot_tiny import write_tiny_preset
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_gym')
+
 GL_OK, GL_REASON = gl.available()
 needs_gl = pytest.mark.skipif(not GL_OK, reason=f"no OpenGL for the cameras: {GL_REASON}")
 # The only warning check_env may give: the action box is in bar, not normalised to [-1, 1].

@@ -13,6 +13,9 @@ from cortexsim.robot.kinematics import ArmKinematics, hand_down
 from cortexsim.robot.scene import DOF_NAMES, SCENES_DIR, load_preset
 from cortexsim.robot.servo import JointServo, ServoLaw
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_kinematics')
+
 
 @pytest.fixture(scope="module")
 def arm():

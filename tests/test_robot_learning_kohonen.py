@@ -10,6 +10,9 @@ from cortexsim.robot.controllers.evaluation import evaluate_controller
 from cortexsim.robot.controllers.store import load_controller, save_controller
 from cortexsim.robot.controllers.training import trial_rngs
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_learning_kohonen')
+
 WORKSPACE = {"pressure_low": [-1.5, -1.5, -1.5], "pressure_high": [1.5, 1.5, 1.5], "settle_time": 2.0}
 
 

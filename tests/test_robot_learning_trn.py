@@ -10,6 +10,9 @@ from cortexsim.robot.controllers.evaluation import evaluate_controller
 from cortexsim.robot.controllers.store import load_controller, save_controller
 from cortexsim.robot.controllers.training import trial_rngs
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_learning_trn')
+
 
 def small_trn(**controller) -> dict:
     """A small arm task: a narrower pressure box, 30 units, schedules over 40 steps."""

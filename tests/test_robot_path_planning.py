@@ -15,6 +15,9 @@ from cortexsim.errors import ConfigError
 from cortexsim.manifolds import MouseRoom
 from cortexsim.robot.scene import load_preset
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_path_planning')
+
 OBSTACLE_PRESET = "softarm_3dof_obstacle"
 
 

@@ -15,6 +15,9 @@ from cortexsim.robot.muscles import McKibbenMuscle, mckibben_force, mckibben_for
 from cortexsim.robot.scene import (DEFAULT_PRESET, DOF_NAMES, THREE_DOF_PRESET, joint_muscles, load_preset,
                          muscles_xml)
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_physics')
+
 
 @pytest.fixture(scope="module")
 def preset():

@@ -12,6 +12,9 @@ from cortexsim.robot.controllers.plant import ArmPlant
 from cortexsim.robot.controllers.training import train
 from robot_tiny import write_tiny_preset
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_resume')
+
 STEPS = 4
 
 

@@ -8,6 +8,9 @@ import pytest
 from cortexsim.errors import ConfigError
 from cortexsim.robot.controllers import load_settings, make_targets
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_targets')
+
 
 @pytest.fixture(scope="module")
 def generator():

@@ -9,6 +9,9 @@ from cortexsim.errors import ConfigError
 from cortexsim.robot import tracking as T
 from cortexsim.robot.controllers.plant import Observation, pixel_error
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_tracking')
+
 AXES = np.array([[1.0, 0.0, 0.0], [0.0, 0.6, 0.8]])
 CENTRE = np.array([0.5, 0.0, 0.4])
 

@@ -14,6 +14,9 @@ from cortexsim.robot import SoftArm, gl
 from cortexsim.robot.cameras import project_points, project_sphere_centroid, sphere_visible_fraction
 from cortexsim.robot.vision import blob_centroid, jpeg_round_trip, locate_gripper, red_mask
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('robot_vision')
+
 GL_OK, GL_REASON = gl.available()
 needs_gl = pytest.mark.skipif(not GL_OK, reason=f"rendering tests skipped: {GL_REASON}")
 

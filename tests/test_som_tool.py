@@ -20,6 +20,9 @@ from cortexsim.kernels.som_variants import make_som_variant_kernel
 from cortexsim.models import lattice as lat
 from cortexsim.models import som_inspect
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('som_tool')
+
 
 # ----------------------------------------------------------- independent references
 def brute_positions(shape, hexagonal):

@@ -12,6 +12,9 @@ import pytest
 from cortexsim.errors import ConfigError
 from cortexsim.kernels.two_core import MAX_SLOW, SLOW_SPINS, WAIT_SPINS
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('som_two_core')
+
 ti = pytest.importorskip("taichi")
 
 

@@ -18,6 +18,9 @@ from cortexsim.sweeps.table import read_table
 
 from test_sweep_engine import tiny_cfg
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('sweep_existing_cluster')
+
 
 def _free_port() -> int:
     with socket.socket() as s:

@@ -19,6 +19,9 @@ from cortexsim.models import SOM, ElasticNet, GrowingNeuralGas, NeuralGas, Topol
 from cortexsim.models.local_linear import LocalLinearMap
 from cortexsim.validation import check_array, check_int, check_number, check_schedule
 
+# its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
+pytestmark = pytest.mark.xdist_group('validation')
+
 def _maker(cls, **base):
     return lambda **kw: cls(**{**base, **kw})
 

@@ -24,6 +24,11 @@ from __future__ import annotations
 
 import math
 
+#: Kaschube et al. (2010) pinwheel density per Lambda^2, species -> (mean, sd) over maps
+#: (ferret: 82 maps); the model comparison draws them beside pi.
+KASCHUBE_2010_RHO: dict[str, tuple[float, float]] = {
+    "ferret": (3.12, 0.32), "tree shrew": (3.13, 0.18), "galago": (3.11, 0.26)}
+
 #: measure key -> (reference value or None, how to read it, source)
 REFERENCES: dict[str, tuple[float | None, str, str]] = {
     "pinwheel_density_per_hypercolumn": (

@@ -11,6 +11,13 @@
     stats.json      {"provenance": ..., "stats": analyse_map(...), "biology": [...]}
     stats.csv       key,value rows: provenance.* then every scalar statistic
 
+A GCAL run folder (``experiment.model = "gcal"``) gets the same four files from its
+map measured with sine gratings (:mod:`cortexsim.analysis.gcal_analysis`): fig4.png
+without OD borders, statistics.png with the stability index over the snapshots, the
+power spectrum and the selectivity histogram, and a ``gcal`` table (rho, Lambda,
+selectivity, pinwheels, stability) in stats.json / stats.csv; the OD measures are
+undefined, with a note saying why.
+
 Every file is written atomically and records where it came from (run folder,
 name, model, seed, arch, step, versions, the run's config).  The `cortexsim` command
 adds both subcommands through :func:`register`; :func:`main` runs them alone.
@@ -33,7 +40,7 @@ import numpy as np
 from cortexsim.analysis.biology import compare_with_biology
 from cortexsim.analysis.fields import maps_from_weights, retinotopy_from_weights
 from cortexsim.analysis.stats import analyse_map, scalar_stats
-from cortexsim.errors import ConfigError, CortexsimError
+from cortexsim.errors import ConfigError, run_subcommands
 
 
 @dataclass(frozen=True)
@@ -172,12 +179,57 @@ def _png_bytes(fig, description: str) -> bytes:
     return buf.getvalue()
 
 
+def gcal_csv_rows(result: dict[str, Any]) -> dict[str, Any]:
+    """The ``gcal.*`` rows of stats.csv: the measures and SI per iteration."""
+    rows = {f"gcal.{k}": result[k] for k in ("rho", "spacing", "spacing_sheet", "selectivity", "n_pinwheels",
+                                             "stable_from", "iteration")}
+    rows.update({f"gcal.stability.{it}": si for it, si in result["stability"]})
+    return rows
+
+
+def analyse_gcal_folder(run_dir: str | Path, out_dir: str | Path | None = None) -> tuple[Path, dict[str, Any]]:
+    """``cortexsim analyse`` of a GCAL run folder: the four files of :func:`analyse_run`
+    from :func:`~cortexsim.analysis.gcal_analysis.analyse_gcal_run`; returns (folder, its result)."""
+    from cortexsim.analysis.gcal_analysis import analyse_gcal_run, load_gcal_maps
+    from cortexsim.analysis.overlays import map_overlays
+    from cortexsim.io import atomic_write_bytes, atomic_write_json, atomic_write_text
+    from cortexsim.viz import plot_fig4, plot_gcal_statistics
+
+    path = Path(run_dir)
+    out = Path(out_dir) if out_dir is not None else path / "analysis"
+    result = analyse_gcal_run(path)
+    _, final = load_gcal_maps(path)
+    prov, stats = result["provenance"], result["stats"]
+    H, W = final.preference.shape
+    rho = "undefined" if result["rho"] is None else f"{result['rho']:.2f}"
+    title = (f"{prov['name']}: GCAL, central {H}x{W} of V1, seed {prov['seed']}, iteration {result['iteration']}; "
+             f"\u03c1 = {rho} ({result['n_pinwheels']} pinwheels)")
+    desc = (f"cortexsim {prov['analysis_versions'].get('cortexsim')} analyse {prov['run_dir']} "
+            f"seed={prov['seed']} arch={prov['arch']} model=gcal")
+    overlays = map_overlays(final.field, periodic=False)
+    atomic_write_bytes(out / "fig4.png", _png_bytes(plot_fig4(final.field, overlays, title=title), desc))
+    fig = plot_gcal_statistics(stats, result["stability"], final.selectivity, note=result["od_note"], title=title)
+    atomic_write_bytes(out / "statistics.png", _png_bytes(fig, desc))
+    gcal = {k: v for k, v in result.items() if k not in ("stats", "provenance")}
+    atomic_write_json(out / "stats.json", {"provenance": prov, "gcal": gcal, "stats": stats,
+                                           "biology": compare_with_biology(stats), "notes": [result["od_note"]]})
+    csv_text = stats_csv(prov, stats)
+    extra = io.StringIO()
+    csv.writer(extra, lineterminator="\n").writerows([k, "" if v is None else v]
+                                                      for k, v in gcal_csv_rows(result).items())
+    atomic_write_text(out / "stats.csv", csv_text + extra.getvalue())
+    return out, result
+
+
 def analyse_run(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
     """Write figures and the statistics table of one run; return the output folder."""
     from cortexsim.io import atomic_write_bytes, atomic_write_json, atomic_write_text
+    from cortexsim.analysis.gcal_analysis import is_gcal_run
     from cortexsim.analysis.overlays import map_overlays
     from cortexsim.viz import plot_fig4, plot_statistics
 
+    if is_gcal_run(run_dir):
+        return analyse_gcal_folder(run_dir, out_dir)[0]
     run = load_run(run_dir)
     out = Path(out_dir) if out_dir is not None else run.path / "analysis"
     stats = run_statistics(run)
@@ -199,9 +251,21 @@ def analyse_run(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
 def cmd_analyse(args: argparse.Namespace) -> int:
     from cortexsim.validation import check_output_folder
 
+    from cortexsim.analysis.gcal_analysis import is_gcal_run
+
     if args.out is not None:
         check_output_folder(args.out)
-    out = analyse_run(args.run_dir, args.out)
+    if is_gcal_run(args.run_dir):
+        out, r = analyse_gcal_folder(args.run_dir, args.out)
+        fmt = lambda v, spec: "undefined" if v is None else format(v, spec)  # noqa: E731
+        last_si = r["stability"][-2][1] if len(r["stability"]) > 1 else None
+        print(f"GCAL, iteration {r['iteration']}: rho = {fmt(r['rho'], '.3f')} ({r['n_pinwheels']} pinwheels), "
+              f"Lambda = {fmt(r['spacing'], '.2f')} units, selectivity {r['selectivity']:.3f}, "
+              f"SI of the last snapshot {fmt(last_si, '.3f')}, stable (SI > 0.9) "
+              + ("at no snapshot" if r["stable_from"] is None else f"from iteration {r['stable_from']:,}"))
+        print(f"note: {r['od_note']}")
+    else:
+        out = analyse_run(args.run_dir, args.out)
     print(f"wrote {out / 'fig4.png'}, {out / 'statistics.png'}, {out / 'stats.json'}, {out / 'stats.csv'}")
     return 0
 
@@ -219,13 +283,20 @@ def _mean_sd(values: list[float | None]) -> dict[str, Any]:
 
 def comparison(run_dirs: Sequence[str | Path]) -> dict[str, Any]:
     """Per-run biology rows and, per measure, the mean +- sd over runs vs the reference."""
+    from cortexsim.analysis.gcal_analysis import analyse_gcal_run, is_gcal_run
+
     runs = []
     for d in run_dirs:
-        run = load_run(d)
-        prov = provenance(run)
-        runs.append({"run_dir": prov["run_dir"], "label": run.label, "model": prov["model"],
+        if is_gcal_run(d):  # its map is the one measured with gratings, not read from weights
+            result = analyse_gcal_run(d)
+            prov, stats = result["provenance"], result["stats"]
+            label = f"{Path(d).name} (gcal, seed {prov['seed']})"
+        else:
+            run = load_run(d)
+            prov, stats, label = provenance(run), run_statistics(run), run.label
+        runs.append({"run_dir": prov["run_dir"], "label": label, "model": prov["model"],
                      "seed": prov["seed"], "arch": prov["arch"], "step": prov["step"],
-                     "rows": compare_with_biology(run_statistics(run))})
+                     "rows": compare_with_biology(stats)})
     summary = []
     for i, first in enumerate(runs[0]["rows"]):
         ms = _mean_sd([r["rows"][i]["model"] for r in runs])
@@ -325,14 +396,7 @@ def register(subparsers) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``analyse`` / ``compare`` without the main `cortexsim` CLI (same error handling)."""
-    parser = argparse.ArgumentParser(prog="cortexsim", description="map analysis of run folders")
-    register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except CortexsimError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    return run_subcommands(register, "map analysis of run folders", argv)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -37,6 +37,6 @@ def map_overlays(phi_or_field: np.ndarray, q: np.ndarray | None = None, periodic
         field = arr
     else:
         field = np.exp(2j * arr.astype(float)) * (1.0 if q is None else np.asarray(q, dtype=float))
-    field = as_field(field)
+    field = as_field(field, periodic=periodic)  # an open sheet (GCAL) is not checked as a torus
     return MapOverlays(find_pinwheels(field, periodic=periodic), iso_orientation_contours(field, step_deg=step_deg),
                        float(step_deg))

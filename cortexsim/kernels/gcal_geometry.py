@@ -148,3 +148,24 @@ def lateral_inside(n: int, field: Disk) -> np.ndarray:
     rr = r[:, None] + field.dy[None, :]
     cc = c[:, None] + field.dx[None, :]
     return (rr >= 0) & (rr < n) & (cc >= 0) & (cc < n)
+
+
+@dataclass(frozen=True)
+class DiskRows:
+    """A disk's offsets grouped by row: row q has offset dy[q] and the columns
+    -half_width[q] .. half_width[q], stored from index start[q] of the disk's offset list."""
+
+    dy: np.ndarray
+    half_width: np.ndarray
+    start: np.ndarray
+
+
+def disk_rows(disk: Disk) -> DiskRows:
+    """The rows of ``disk`` (its offsets are row-major, each row a symmetric run of columns)."""
+    rows = np.unique(disk.dy)
+    start = np.searchsorted(disk.dy, rows).astype(np.int32)
+    half = np.array([disk.dx[disk.dy == r].max() for r in rows], np.int32)
+    for r, s, h in zip(rows, start, half):  # the kernels index a row's offsets as start + dx + half
+        if not np.array_equal(disk.dx[s:s + 2 * h + 1], np.arange(-h, h + 1)) or disk.dy[s:s + 2 * h + 1].min() != r:
+            raise ValueError("a disk's offsets must be row-major with each row a symmetric run of columns")
+    return DiskRows(rows.astype(np.int32), half, start)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ConfigError
 from ..kernels.gcal import make_gcal_kernel
 from ..kernels.gcal_geometry import GCALGeometry, gaussian_on, lateral_inside
 
@@ -77,12 +78,14 @@ def initial_weights(geom: GCALGeometry, p: GCALParams, rng: np.random.Generator)
 class GCALNetwork:
     """The device arrays and the iteration of one GCAL network (geometry and constants fixed)."""
 
-    def __init__(self, geom: GCALGeometry, params: GCALParams):
+    def __init__(self, geom: GCALGeometry, params: GCALParams, sparse: bool = True):
+        """``sparse``: settle reading only the active V1 units (the default; ``False`` is the dense
+        loop over every lateral connection, kept as the reference and for benchmarks)."""
         import taichi as ti
 
         self.geom, self.params = geom, params
         N, NL = geom.n_v1 ** 2, geom.n_lgn
-        self.kernel = make_gcal_kernel(geom, params.gain_control, params.n_settle)
+        self.kernel = make_gcal_kernel(geom, params.gain_control, params.n_settle, sparse)
         f32 = ti.f32
         self.w_aff = ti.ndarray(f32, shape=(N, 2, geom.aff_field.size))
         self.w_exc = ti.ndarray(f32, shape=(N, geom.exc_field.size))
@@ -106,10 +109,18 @@ class GCALNetwork:
         self.inh_rate.from_numpy((params.inh_lr / counts_i).astype(np.float32))
         self.aff_rate = params.aff_lr / geom.aff_field.size
         self._retina = None
+        self.exc_bound = 0.0  # set with the weights (set_arrays)
 
     def set_arrays(self, arrays: dict[str, np.ndarray]) -> None:
+        # the sparse settling skips inhibitory sums that cannot matter, which needs w_inh >= 0
+        # (kernels.gcal); the initial weights are and eq. 5 keeps them so
+        if np.any(np.asarray(arrays["w_inh"]) < 0):
+            raise ConfigError("w_inh", "must be non-negative (GCAL's weights are)")
         for name in STATE_ARRAYS:
             getattr(self, name).from_numpy(np.ascontiguousarray(arrays[name], np.float32))
+        # a bound on gamma_E sum_p w_exc[j, p] (the fixed excitatory fields), with room for rounding
+        self.exc_bound = float(np.abs(np.asarray(arrays["w_exc"], np.float64)).sum(axis=1).max()
+                               * self.params.exc_strength * (1 + 1e-4))
 
     def get_arrays(self) -> dict[str, np.ndarray]:
         return {name: getattr(self, name).to_numpy() for name in STATE_ARRAYS}
@@ -131,12 +142,15 @@ class GCALNetwork:
 
     def _present(self, retina, t: int, learn: bool) -> None:
         p = self.params
-        lam = p.lam if p.homeostasis else 0.0
-        run = self.kernel.train if learn else self.kernel.respond
-        run(retina, t, self.dog, self.gcw, self.lgn_aff, self.on1, self.off1, self.on, self.off,
-            self.w_aff, self.w_exc, self.w_inh, self.aff_in, self.act[0], self.act[1], self.theta, self.avg,
-            self.inh_rate, p.lgn_strength, p.gc_strength, p.gc_k, p.aff_strength, p.exc_strength,
-            -p.inh_strength, self.aff_rate, p.beta, lam, p.mu)
+        args = {"retina": retina, "t": int(t), "dog": self.dog, "gcw": self.gcw, "aff": self.lgn_aff,
+                "on1": self.on1, "off1": self.off1, "on": self.on, "off": self.off, "w_aff": self.w_aff,
+                "w_exc": self.w_exc, "w_inh": self.w_inh, "aff_in": self.aff_in, "act_a": self.act[0],
+                "act_b": self.act[1], "theta": self.theta, "avg": self.avg, "inh_rate": self.inh_rate,
+                "lgn_strength": p.lgn_strength, "gc_strength": p.gc_strength, "gc_k": p.gc_k,
+                "aff_strength": p.aff_strength, "exc_strength": p.exc_strength, "inh_strength": -p.inh_strength,
+                "exc_bound": self.exc_bound,
+                "aff_rate": self.aff_rate, "beta": p.beta, "lam": p.lam if p.homeostasis else 0.0, "mu": p.mu}
+        self.kernel.present(args, learn)
 
     def train(self, images: np.ndarray) -> None:
         """One GCAL iteration per retina image (n, R, R): settle, then learn."""

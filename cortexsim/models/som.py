@@ -240,7 +240,7 @@ class SOM(SOMInspection, SheetModel):
         try:
             return check_array(X, n_features=n_features)
         except ConfigError as exc:
-            if "NaN" in exc.message and np.isnan(np.asarray(X, np.float32)).any():
+            if "NaN" in exc.message and np.isnan(np.asarray(X, np.float64)).any():  # float64: no overflow warning
                 raise ConfigError("X", f"{exc.message}; NaN is refused with missing='error' (the default), "
                                        f"missing='ignore' treats it as a missing value") from None
             raise

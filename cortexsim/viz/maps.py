@@ -111,7 +111,8 @@ def plot_fig4(phi, overlays, q=None, od=None, title: str | None = None, fig=None
     right = fig.add_axes((0.52, 0.04, 0.46, 0.86))
     plot_orientation_ocularity(phi, q, od, ax=left, pinwheels=overlays.pinwheels, title="orientation preference")
     plot_iso_orientation(overlays.iso_lines, phi.shape, od, ax=right, pinwheels=overlays.pinwheels,
-                         title=f"iso-orientation lines every {overlays.step_deg:g}\N{DEGREE SIGN}, OD borders")
+                         title=f"iso-orientation lines every {overlays.step_deg:g}\N{DEGREE SIGN}"
+                               + (", OD borders" if od is not None else ""))
     legend = fig.add_axes((0.0, 0.80, 0.11, 0.18))
     colour_circle(legend)
     handles, labels = left.get_legend_handles_labels()

@@ -73,6 +73,12 @@ CONTROLLER_SCHEMAS: dict[str, dict[str, Field]] = {
         "correction_box": Field(bool, default=False,
                                 doc="solve each correction as a least-squares problem inside the "
                                     "command box (a DoF at its limit leaves the others to do the rest)"),
+        "correction_probes": Field(int, default=0, check=lambda n: 0 <= n <= 10, describe="in [0, 10]",
+                                   doc="a series of corrections that ended above 1 px measures the arm's "
+                                       "Jacobian by moving each DoF by probe_bar, and a new series follows "
+                                       "with its damped inverse; up to this many times (0: off), before restarts"),
+        "probe_bar": Field(float, default=0.3, check=lambda x: 0 < x <= 2, describe="in (0, 2] bar",
+                           doc="size of each probing move of correction_probes"),
         "correction_gain": Field(float, default=1.0, check=lambda x: 0 < x <= 1, describe="in (0, 1]",
                                  doc="fraction of eq. [3]'s correction applied per step"),
         "backtrack": Field(bool, default=False,

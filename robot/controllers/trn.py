@@ -23,6 +23,13 @@ its limit leaves the others to do what they can instead of being clipped away;
 from the coarse move ``theta_s + A_s (u - w_s)`` of a unit among the target's nearest whose
 move lies elsewhere in command space -- where the map mixes the fold's two branches, a unit
 of the other branch -- with that unit's Jacobian; the reach keeps its best command.
+``correction_probes = n``: a series of corrections that ended farther than 1 px (near a fold a
+Jacobian of the wrong branch steers a weak direction the wrong way, so the error creeps up
+again after the first steps) measures the arm's forward Jacobian where it stalled, moving
+each DoF in turn by ``probe_bar``, ``F e_j = dv_j / dtheta_j``, before any restart; a new
+series follows with its damped least-squares inverse (Levenberg 1944; Wampler 1986),
+``A = (F^T F + mu^2 I)^-1 F^T``, ``mu = PROBE_DAMPING sigma_max(F)``, each step at most
+``PROBE_TRUST_BAR`` in any DoF; up to n times while the error stays above 1 px.
 A learning trial makes the coarse move, one correction (plus exploratory noise, so
 that the displacements span all directions while the Jacobians are still poor), and teaches the map the
 observed pair ``(v_1, theta_1)`` and displacement ``(v_1 - v_0, theta_1 - theta_0)``.
@@ -58,6 +65,32 @@ RESTART_SEPARATION_BAR = 1.0
 RESTART_ABOVE_PX = 1.0      # only a reach that ended farther than this restarts
 # A secant update needs a displacement above the cameras' noise and the creep between moves.
 SECANT_MIN_PX = 1.0
+# Probes: only a series of corrections that ended farther than this measures the Jacobian; mu of
+# the damped inverse, relative to F's largest singular value (a DoF at the fold moves the gripper
+# little and its column is damped instead of inverted).
+PROBE_ABOVE_PX = 1.0
+PROBE_DAMPING = 0.1
+PROBE_TRUST_BAR = 0.5       # largest change of any DoF in one step of a measured Jacobian
+
+
+def damped_inverse(forward: np.ndarray, damping: float = PROBE_DAMPING) -> np.ndarray:
+    """The damped least-squares inverse ``(F^T F + mu^2 I)^-1 F^T`` (M, D) of a forward Jacobian F (D, M).
+
+    ``mu = damping * sigma_max(F)`` (Levenberg 1944; Wampler 1986): directions of F's singular
+    values well above mu are inverted (``A F ~ I``), a direction near a fold (sigma -> 0) gets the
+    step ``sigma / (sigma^2 + mu^2)`` instead of ``1 / sigma``.
+    """
+    forward = np.asarray(forward, np.float64)
+    mu2 = (damping * np.linalg.norm(forward, 2)) ** 2
+    m = forward.shape[1]
+    return np.linalg.solve(forward.T @ forward + mu2 * np.eye(m), forward.T)
+
+
+def probe_direction(theta: np.ndarray, step: np.ndarray, box: np.ndarray, size: float) -> np.ndarray:
+    """Signed probe sizes per DoF: the way the map's step points, unless that leaves the box."""
+    sign = np.where(step < 0, -1.0, 1.0)
+    leaves = (theta + sign * size < box[:, 0]) | (theta + sign * size > box[:, 1])
+    return np.where(leaves, -sign, sign) * size
 
 
 def secant_update(jac: np.ndarray, dv: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
@@ -155,6 +188,10 @@ class TRNController(Policy):
         out = Reach()
         err = out.record(theta, obs, u)
         theta, obs, err = yield from self._corrections(u, theta, obs, err, jac, out, n_corr, k_corr, learn)
+        for _ in range(c.get("correction_probes", 0)):
+            if not obs.visible or err <= max(PROBE_ABOVE_PX, c["tolerance_px"]):
+                break
+            theta, obs, err = yield from self._probed_corrections(u, theta, obs, err, jac, out, n_corr, k_corr)
         restarts = c.get("correction_restarts", 0)
         restarted = bool(restarts) and np.isfinite(err) and err > max(RESTART_ABOVE_PX, c["tolerance_px"])
         if restarted:
@@ -173,7 +210,8 @@ class TRNController(Policy):
                     break
         # With the current position's Jacobian (or a restart's) a step may come from a poorly trained
         # unit at the edge of the view and lose the gripper: then go back to the best command as well.
-        lost = (at_current or restarted) and not np.isfinite(err) and bool(np.isfinite(out.errors_px).any())
+        probing = c.get("correction_probes", 0) > 0
+        lost = (at_current or restarted or probing) and not np.isfinite(err) and bool(np.isfinite(out.errors_px).any())
         if backtrack and out.errors_px and (np.isfinite(err) or lost):
             best = int(np.nanargmin(out.errors_px))
             if lost or err > out.errors_px[best] + RETURN_MARGIN_PX:
@@ -192,10 +230,12 @@ class TRNController(Policy):
         return out
 
     def _corrections(self, u: np.ndarray, theta: np.ndarray, obs: Observation, err: float, jac: np.ndarray,
-                     out: Reach, n_corr: int, k_corr: int, learn: bool, first_from_map: bool = True):
+                     out: Reach, n_corr: int, k_corr: int, learn: bool, first_from_map: bool = True,
+                     measured: bool = False):
         """Up to ``n_corr`` steps of eq. [3] from ``(theta, obs)``, recorded in ``out``; returns the last
         (command, observation, error).  ``first_from_map=False``: ``jac`` (a restart unit's) is kept
-        for the first step even with ``correction_jacobian = "current"``."""
+        for the first step even with ``correction_jacobian = "current"``; ``measured``: ``jac`` was measured
+        by probes (:meth:`_probed_corrections`) and drives every step, each at most ``PROBE_TRUST_BAR``."""
         c = self.settings["controller"]
         gain = c.get("correction_gain", 1.0)
         backtrack = c.get("backtrack", False)
@@ -205,12 +245,17 @@ class TRNController(Policy):
         for step in range(n_corr):
             if not obs.visible or err <= c["tolerance_px"]:
                 break
-            if at_current and not (secant and step > 0) and (first_from_map or step > 0):
+            if at_current and not measured and not (secant and step > 0) and (first_from_map or step > 0):
                 # Near a fold of the arm's inverse the target's units linearize the wrong
                 # branch; the units where the gripper now is linearize the one it is on.
                 # (With secant updates only the first step's: later ones refine it.)
                 jac = self.correction_jacobian(u, obs.pixels, k_corr)
-            if box is None:
+            if measured:
+                # A trust region: a probe's column can be off (creep, the hysteresis band), and
+                # its damped inverse must not throw the arm across a fold on the strength of it.
+                d = gain * (jac @ (u - obs.pixels))
+                new_theta, new_obs = yield theta + d * min(1.0, PROBE_TRUST_BAR / max(np.max(np.abs(d)), 1e-12))
+            elif box is None:
                 new_theta, new_obs = yield theta + gain * (jac @ (u - obs.pixels))
             else:
                 new_theta, new_obs = yield theta + gain * box_constrained_step(jac, u - obs.pixels, theta, box, gain)
@@ -232,6 +277,33 @@ class TRNController(Policy):
                                    rate_floor=c.get("continued_rate_floor", 0.0))
             theta, obs = new_theta, new_obs
         return theta, obs, err
+
+    def _probed_corrections(self, u: np.ndarray, theta: np.ndarray, obs: Observation, err: float,
+                            jac: np.ndarray, out: Reach, n_corr: int, k_corr: int):
+        """Measure the forward Jacobian F by moving each DoF in turn by ``probe_bar`` (towards the map's
+        step, inside the box; from the best command seen if the series drifted off it),
+        ``F e_j = dv_j / dtheta_j``, then up to ``n_corr`` steps of eq. [3] with its damped inverse
+        (:func:`damped_inverse`); returns the last (command, observation, error)."""
+        c = self.settings["controller"]
+        best = int(np.nanargmin(out.errors_px))
+        if err > out.errors_px[best] + RETURN_MARGIN_PX:
+            # The series drifted off after its best step: measure where the map had got closest.
+            theta, obs = yield out.commands[best]
+            err = out.record(theta, obs, u)
+            if not obs.visible:
+                return theta, obs, err
+        forward = np.zeros((CAMERA_DIM, len(theta)))
+        sizes = probe_direction(theta, jac @ (u - obs.pixels), command_box(self.settings), c.get("probe_bar", 0.3))
+        for j in range(len(theta)):
+            new_theta, new_obs = yield theta + np.eye(len(theta))[j] * sizes[j]
+            err = out.record(new_theta, new_obs, u)
+            if not new_obs.visible:
+                return new_theta, new_obs, err
+            moved = new_theta[j] - theta[j]      # what was sent (clipped), not the wish
+            forward[:, j] = (new_obs.pixels - obs.pixels) / moved if moved else 0.0
+            theta, obs = new_theta, new_obs
+        return (yield from self._corrections(u, theta, obs, err, damped_inverse(forward), out, n_corr, k_corr,
+                                             False, measured=True))
 
     def restart_units(self, target_px: np.ndarray, tried: list[np.ndarray], n: int) -> list[int]:
         """Up to ``n`` of the :data:`RESTART_POOL` units nearest the target whose coarse move to it lies

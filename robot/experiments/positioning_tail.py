@@ -36,6 +36,8 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "secant_box": {"correction_update": "secant", "correction_box": True},
     "restart2": {"correction_restarts": 2},
     "restart2_box": {"correction_restarts": 2, "correction_box": True},
+    "probe2": {"correction_probes": 2},
+    "probe2_restart2": {"correction_probes": 2, "correction_restarts": 2},
 }
 
 
