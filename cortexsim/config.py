@@ -13,13 +13,18 @@ of messages and one place to fix them.
 
 from __future__ import annotations
 
+import json
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 from .errors import ConfigError
+
+#: TOML's bare keys (A-Z a-z 0-9 _ -); any other key is shown quoted in error messages.
+BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 
 _MISSING = object()
 
@@ -143,6 +148,10 @@ def validate(data: Mapping[str, Any], schema: Schema, path: str = "") -> dict[st
 
 
 def _join(path: str, key: str) -> str:
+    # A key that is not a bare TOML key (a newline, a dot, a space...) is quoted as TOML would
+    # write it, so that the field's name stays one line and says which key it was.
+    if not BARE_KEY.fullmatch(key):
+        key = json.dumps(key)
     return f"{path}.{key}" if path else key
 
 

@@ -21,6 +21,8 @@ def test_shipped_presets_are_valid(name):
 @pytest.mark.parametrize("data,field,allowed", [
     ({"train": {"sigmaa": 2.0}}, "train.sigmaa", "allowed here"),                   # unknown key
     ({"bogus": {}}, "bogus", "allowed here"),                                        # unknown section
+    ({"experiment": {"a\nb": 1}}, 'experiment."a\\nb"', "allowed here"),            # a key TOML must quote
+    ({"train": {"sigma.x": 1}}, 'train."sigma.x"', "allowed here"),
     ({"train": {"sigma": -1.0}}, "train.sigma", "> 0"),                             # negative sigma
     ({"train": {"sigma": [5.0, 2.0, 1.0]}}, "train.sigma", "[initial, final]"),     # impossible schedule
     ({"train": {"sigma": [5.0, 0.0]}}, "train.sigma", "> 0"),
