@@ -10,7 +10,8 @@ Here, on the simulated 3-DoF SoftArm with hysteresis, creep and drift on:
     neighbourhood shrinking over training), and cooperation + averaging of the
     motor response over the 5 nearest units after training;
 (b) the same in millimetres (ground truth);
-(c) long drift, from the long-drift experiment (``figures/fig11_long_drift.py``,
+(c) the movements a reach took after its coarse move (corrections, probes, restarts, returns);
+(d) long drift, from the long-drift experiment (``figures/fig11_long_drift.py``,
     read through :func:`cortexsim.robot.experiments.drift_store.open_store`): the
     preset's gain wander plus a slow muscle ageing over 480 movements (~80 simulated
     minutes), targets the drifted arm can reach, the full controller, 5 seeds: the
@@ -23,7 +24,11 @@ continued learning with Widrow-Hoff rates floored at 0.3, and the same plus a sh
 slow output offset), simulated here (``--drift-moves``, ``--drift-only``).
 
 The controller is the preset's (``robot_trn``): up to 10 corrections with the adaptive
-gain (``backtrack``); the dotted line in (a) is the 1 px goal.
+gain (``backtrack``), and for a reach that ended above 1 px up to two series on a Jacobian
+measured by probing each DoF and two restarts (``correction_probes``, ``correction_restarts``);
+the dotted line in (a) is the 1 px goal.  Black markers at the last step: the cooperative maps
+on ``--wide-targets`` (100) other targets, mean and 90th percentile.  The strong-drift run keeps
+eq. [3]'s 3 corrections alone (no probes): its point is the map's own accuracy.
 
 Usage: ``python figures/fig11_positioning_error.py [--seeds 2] [--steps 600] [--quick] [--out DIR]``.
 The simulated curves are kept in the figure's JSON, ``<out>/fig11_positioning_error.json``
@@ -43,6 +48,7 @@ import numpy as np
 from cortexsim.io import versions
 from cortexsim.robot.controllers import build_controller, load_settings, make_plant, make_targets
 from cortexsim.robot.controllers.evaluation import evaluate_controller
+from cortexsim.robot.controllers.settings import EQ3_CORRECTIONS_ONLY
 from cortexsim.robot.controllers.training import trial_rngs
 from cortexsim.robot.experiments.drift_store import open_store
 from cortexsim.viz.figure_output import figure_name, figure_parser, load, save
@@ -60,14 +66,18 @@ def log(msg: str) -> None:
 
 
 def learning_curve(settings: dict, seed: int, checkpoints: list[int], n_targets: int,
-                   averaging: bool) -> dict:
-    """Train on one arm; at each checkpoint evaluate on held-out targets (on a second arm)."""
+                   averaging: bool, n_wide: int = 0) -> dict:
+    """Train on one arm; at each checkpoint evaluate on held-out targets (on a second arm).
+
+    ``n_wide``: after the last checkpoint, also on that many other targets (seed 30,000 + seed),
+    on a third arm, so that the tail of the error is measured on more than ``n_targets``.
+    """
     plant = make_plant(settings, seed)
     gen = make_targets(settings)
     test = gen.sample(n_targets, seed=10_000 + seed)
     eval_plant = make_plant(settings, 20_000 + seed)
     ctl = build_controller(settings, seed, plant, gen)
-    curve = {"steps": [], "px": [], "mm": [], "px_avg": [], "mm_avg": []}
+    curve = {"steps": [], "px": [], "mm": [], "px_avg": [], "mm_avg": [], "corrections": []}
     done = 0
     for target_step in checkpoints:
         while done < target_step:
@@ -79,6 +89,7 @@ def learning_curve(settings: dict, seed: int, checkpoints: list[int], n_targets:
         curve["steps"].append(done)
         curve["px"].append(r["mean_px"])
         curve["mm"].append(r["mean_mm"])
+        curve["corrections"].append(r["mean_corrections"])
         msg = f"  seed {seed} {settings['controller']['cooperation']:>4} step {done:4d}: {r['mean_px']:.2f} px"
         if averaging:
             ra = evaluate_controller(ctl, eval_plant, test, n_average=AVERAGE)
@@ -87,15 +98,25 @@ def learning_curve(settings: dict, seed: int, checkpoints: list[int], n_targets:
             curve["mm_avg"].append(ra["mean_mm"])
             msg += f", averaged {ra['mean_px']:.2f} px"
         log(msg + f" ({r['mean_corrections']:.1f} corrections)")
+    if n_wide:
+        wide_plant = make_plant(settings, 40_000 + seed)
+        curve["wide"] = evaluate_controller(ctl, wide_plant, gen.sample(n_wide, seed=30_000 + seed))
+        wide_plant.close()
+        w = curve["wide"]
+        log(f"  seed {seed} step {done}, {n_wide} more targets: {w['mean_px']:.2f} px mean, "
+            f"{w['p90_px']:.2f} p90, {w['mean_mm']:.1f} mm, {w['n_unseen']} unseen")
     for p in (plant, eval_plant, gen):
         p.close()
     curve["final_state"] = ctl
     return curve
 
 
+# Each mode sets the keys that define it: the preset's own shared_correction (0.2 since the
+# long-drift work) would otherwise make "learning" the same run as "learning + shared offset".
+# continued_jacobians is the preset's (false: theta and the offset learn, the Jacobians stay).
 DRIFT_MODES = {
     "frozen": {},
-    "learning": {"continued_rate_floor": 0.3},
+    "learning": {"continued_rate_floor": 0.3, "shared_correction": 0.0},
     "learning + shared offset": {"continued_rate_floor": 0.3, "shared_correction": 0.2},
 }
 DRIFT_CORRECTIONS = 3   # few corrections, so that the map's own accuracy shows
@@ -111,6 +132,7 @@ def drift_experiment(settings: dict, controller_state: dict, seed: int, n_moves:
     out = {}
     for mode, extra in DRIFT_MODES.items():
         s = copy.deepcopy(settings)
+        s["controller"].update(EQ3_CORRECTIONS_ONLY)    # 3 corrections: the map's own accuracy, no probes
         s["controller"].update(extra)
         plant = make_plant(drifty, 30_000 + seed)
         ctl = TRNController(s, plant.n_outputs, np.zeros((2, 4)), np.zeros((3, 2)), seed)
@@ -136,14 +158,15 @@ def simulate(args: argparse.Namespace) -> dict:
     base["controller"]["n_steps"] = args.steps
     checkpoints = sorted({0, *[s for s in (100, 300) if s < args.steps], args.steps})
     results = {"checkpoints": checkpoints, "seeds": list(range(args.seeds)), "steps": args.steps,
-               "n_targets": args.targets, "average": AVERAGE, "runs": {"none": [], "rank": []},
+               "n_targets": args.targets, "n_wide_targets": args.wide_targets, "average": AVERAGE, "runs": {"none": [], "rank": []},
                "controller": copy.deepcopy(base["controller"])}
     last_state = None
     for seed in range(args.seeds):
         for coop in ("none", "rank"):
             s = copy.deepcopy(base)
             s["controller"]["cooperation"] = coop
-            curve = learning_curve(s, seed, checkpoints, args.targets, averaging=(coop == "rank"))
+            curve = learning_curve(s, seed, checkpoints, args.targets, averaging=(coop == "rank"),
+                                   n_wide=args.wide_targets if coop == "rank" else 0)
             ctl = curve.pop("final_state")
             if coop == "rank" and seed == 0:
                 last_state, last_settings = ctl.get_state(), s
@@ -185,13 +208,13 @@ def strong_drift_panel(ax, drift: dict, window: int = 20) -> None:
     ax.legend(fontsize=7)
 
 
-#: panel (c): the long-drift modes drawn, with their colours and legend names
+#: panel (d): the long-drift modes drawn, with their colours and legend names
 LONG_DRIFT_MODES = {"frozen": ("tab:gray", "frozen map"),
                     "learning theta only + shared offset": ("tab:green", "learning θ + shared offset")}
 
 
 def long_drift_data(out: Path) -> dict | None:
-    """Panel (c)'s data from the long-drift store in ``out``: the longest run of the ``slow``
+    """Panel (d)'s data from the long-drift store in ``out``: the longest run of the ``slow``
     condition with the full controller and reachable targets, and the no-drift reference
     (``none``, full controller, frozen) of the same maps; None when the store has none."""
     from cortexsim.robot.experiments import drift
@@ -255,8 +278,8 @@ def long_drift_panel(ax, data: dict) -> None:
     ax.set_ylim(0.2, 500)     # room for the legend above the coarse-move curves
     ax.set_xlabel("simulated time under drift (min)")
     ax.set_ylabel(f"error (px), block means of {block} movements")
-    ax.set_title(f"(c) long drift: {describe(k['condition'])}\n{k['moves']} movements, reachable targets, "
-                 f"full controller, {n} seed{'s' if n > 1 else ''}", fontsize=9)
+    ax.set_title(f"(d) long drift: {describe(k['condition'])}\n{k['moves']} movements, reachable targets,\n"
+                 f"full controller, no probes, {n} seed{'s' if n > 1 else ''}", fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
 
@@ -264,7 +287,7 @@ def long_drift_panel(ax, data: dict) -> None:
 def plot(results: dict, long_drift: dict | None):
     import matplotlib.pyplot as plt
 
-    panels = 3 if long_drift else 2
+    panels = 4 if long_drift else 3
     fig, axes = plt.subplots(1, panels, figsize=(5 * panels, 4.2))
     x = results["checkpoints"]
     for ax, unit in zip(axes[:2], ("px", "mm")):
@@ -276,12 +299,28 @@ def plot(results: dict, long_drift: dict | None):
         ax.set_xlabel("learning steps")
         ax.set_ylabel(f"mean positioning error ({unit})")
         ax.grid(True, which="both", alpha=0.3)
+    wide = [r["wide"] for r in results["runs"]["rank"] if "wide" in r]
+    if wide:
+        for ax, unit in zip(axes[:2], ("px", "mm")):
+            ax.plot([x[-1]] * len(wide), [w[f"mean_{unit}"] for w in wide], "D", color="k", ms=5, mfc="none",
+                    label=f"cooperation, {wide[0]['n_targets']} more targets (mean per seed)")
+            ax.plot([x[-1]] * len(wide), [w[f"p90_{unit}"] for w in wide], "^", color="k", ms=5, mfc="none",
+                    label="the same, 90th percentile")
     axes[0].axhline(1.0, color="k", lw=0.8, ls=":")
     axes[0].legend(fontsize=8)
     axes[0].set_title("(a) gripper-target error, camera pixels")
     axes[1].set_title("(b) ground truth, millimetres")
+    if all("corrections" in r for r in results["runs"]["none"] + results["runs"]["rank"]):
+        _band(axes[2], x, results["runs"]["none"], "corrections", "no cooperation", "tab:red")
+        _band(axes[2], x, results["runs"]["rank"], "corrections", "cooperation", "tab:blue")
+        axes[2].set_xlabel("learning steps")
+        axes[2].set_ylabel("movements after the coarse one, per reach")
+        axes[2].set_title("(c) effort: corrections, probes, restarts, returns")
+        axes[2].grid(True, alpha=0.3)
+        axes[2].legend(fontsize=8)
+        axes[2].set_ylim(bottom=0)
     if long_drift:
-        long_drift_panel(axes[2], long_drift)
+        long_drift_panel(axes[3], long_drift)
     axes[0].text(x[-1], 1.05, "1 px", ha="right", va="bottom", fontsize=8)
     n = len(results["seeds"])
     fig.suptitle(f"Fig. 11 -- TRN + Jacobians on the simulated SoftArm (hysteresis, creep, drift on; "
@@ -309,6 +348,12 @@ def headline(results: dict) -> dict:
             vals = [r[f"{unit}{suffix}"][-1] for r in runs]
             out.setdefault(name, {})[unit] = vals
             out[name][f"{unit}_mean"] = float(np.nanmean(vals))
+    wide = [r["wide"] for r in results["runs"]["rank"] if "wide" in r]
+    if wide:
+        out["cooperation, more targets"] = {
+            "n_targets": wide[0]["n_targets"],
+            **{key: [w[key] for w in wide] for key in ("mean_px", "p90_px", "mean_mm", "p90_mm", "n_unseen",
+                                                        "mean_corrections")}}
     return out
 
 
@@ -323,12 +368,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--steps", type=int, default=600)
     ap.add_argument("--targets", type=int, default=20, help="held-out targets per evaluation")
     ap.add_argument("--drift-moves", type=int, default=300, help="movements of the strong-drift run")
+    ap.add_argument("--wide-targets", type=int, default=100,
+                    help="after training, the cooperative maps also on this many other targets (0: not)")
     ap.add_argument("--replot", action="store_true", help="draw from the figure's JSON")
     ap.add_argument("--drift-only", action="store_true",
                     help="retrain one cooperative map and redo the strong-drift run into the figure's JSON")
     args = ap.parse_args(argv)
     if args.quick:
-        args.seeds, args.steps, args.targets, args.drift_moves = 1, 20, 4, 10
+        args.seeds, args.steps, args.targets, args.drift_moves, args.wide_targets = 1, 20, 4, 10, 6
     if args.replot or args.drift_only:
         rec = load(NAME, args.out)
         if rec is None:

@@ -7,7 +7,9 @@ This figure makes it for cortexsim's three: the self-organising feature map
 GCAL (Stevens, Law, Antolík & Bednar 2013; ``scenes/gcal.toml``), several seeds each:
 
 * rho = n_pinwheels Lambda^2 / A (Kaschube et al. 2010), Lambda the spectral column
-  spacing of :func:`cortexsim.analysis.analyse_map` (the same estimator for all three);
+  spacing of :func:`cortexsim.analysis.analyse_map` (the same estimator for all three), and
+  beside it with Lambda as Stevens et al. (2013) measure it for GCAL, the fitted peak of the
+  ring-mean spectrum (:mod:`cortexsim.analysis.peak_fit_spacing`), again for all three;
 * selectivity, measured as experimentalists do, with sine gratings (vector average over
   8 orientations x 16 phases, :mod:`cortexsim.analysis.gratings`): GCAL's own run
   measurement, the SOM's and elastic net's through :func:`~cortexsim.analysis.gratings.feature_responder`
@@ -59,6 +61,7 @@ STABLE_SI = 0.9
 #: table rows: key -> label (values per run in "values"; None where the model does not define it)
 ROWS: dict[str, str] = {
     "rho": "pinwheel density \u03c1 (per \u039b\u00b2)",
+    "rho_peak_fit": "\u03c1, \u039b as Stevens et al. (fitted peak)",
     "lambda_or_px": "\u039b_OR (lattice units)",
     "selectivity": "selectivity (gratings)",
     "si_last_snapshot": "SI, last snapshot vs final",
@@ -69,7 +72,7 @@ ROWS: dict[str, str] = {
     "pinwheel_od_ratio": "pinwheel-OD-border distance / chance",
 }
 #: macaque references (Obermayer & Blasdel 1993) per row, and where Stevens et al. put a stable map
-REFERENCE = {"rho": math.pi, "od_or_ratio": 1.2, "crossing_mean_deg": 90.0, "linear_zone_fraction": 0.5,
+REFERENCE = {"rho": math.pi, "rho_peak_fit": math.pi, "od_or_ratio": 1.2, "crossing_mean_deg": 90.0, "linear_zone_fraction": 0.5,
              "si_last_snapshot": STABLE_SI}
 
 
@@ -132,8 +135,20 @@ def _mean_sd(vals: list[float | None]) -> dict[str, Any]:
             "n": len(v)}
 
 
+def _peak_fit_rho(field: np.ndarray, periodic: bool) -> float | None:
+    """rho with Stevens et al.'s Lambda (None where no spectral peak can be fitted)."""
+    from cortexsim.analysis.peak_fit_spacing import peak_fit_density
+    from cortexsim.errors import ConfigError
+
+    try:
+        return peak_fit_density(field, periodic=periodic)
+    except ConfigError:
+        return None
+
+
 def feature_model_summary(run_dirs: list[Path]) -> dict[str, Any]:
     """The SOM's or elastic net's measures: fig_som_vs_elastic_net's, gratings and stability."""
+    from cortexsim.analysis import maps_from_weights
     from cortexsim.analysis.cli import load_run
 
     base = summarise(run_dirs)
@@ -145,7 +160,8 @@ def feature_model_summary(run_dirs: list[Path]) -> dict[str, Any]:
         curve = stability_curve(Path(d), final_pref)
         v = entry["values"]
         start = stable_from(curve, entry["step"])
-        v.update(selectivity=float(m.selectivity.mean()),
+        field, _ = maps_from_weights(run.weights)
+        v.update(rho_peak_fit=_peak_fit_rho(field, bool(run.periodic)), selectivity=float(m.selectivity.mean()),
                  si_last_snapshot=curve[-1][1] if curve else None,
                  stable_from_fraction=None if start is None else start / entry["step"])
         entry.update(stability=curve, stable_from=start,
@@ -167,7 +183,7 @@ def gcal_summary(run_dirs: list[Path]) -> dict[str, Any]:
         curve = [(int(it), float(si)) for it, si in r["stability"]]
         snaps = [c for c in curve if c[0] < r["iteration"]]
         info = json.loads((Path(d) / "run.json").read_text())
-        values = {"rho": r["rho"], "lambda_or_px": stats["orientation_spacing"]["spectral_px"],
+        values = {"rho": r["rho"], "rho_peak_fit": r["rho_peak_fit"], "lambda_or_px": stats["orientation_spacing"]["spectral_px"],
                   "selectivity": r["selectivity"], "si_last_snapshot": snaps[-1][1] if snaps else None,
                   "stable_from_fraction": None if r["stable_from"] is None else r["stable_from"] / r["iteration"],
                   "od_or_ratio": None, "crossing_mean_deg": None, "pinwheel_od_ratio": None,
@@ -333,6 +349,11 @@ def draw(results: dict[str, dict], first_runs: dict[str, Path], sweep: dict[str,
         bar.bar(x - 1, np.mean(vals), color=COLOURS[model], alpha=0.6, edgecolor="k", lw=0.5,
                 yerr=np.std(vals, ddof=1) if len(vals) > 1 else None, capsize=4)
         bar.plot(np.full(len(vals), x - 1) + np.linspace(-0.15, 0.15, len(vals)), vals, "k.", ms=5)
+        fitted = [r["values"].get("rho_peak_fit") for r in results[model]["runs"]]
+        fitted = [v for v in fitted if v is not None]
+        if fitted:
+            bar.plot(np.full(len(fitted), x - 1) + 0.3, fitted, "D", color=COLOURS[model], mec="k", ms=4,
+                     label="\u03c1 with Stevens et al.'s \u039b (fitted peak)" if model == models[0] else None)
     for species, (mean, sd) in KASCHUBE_2010_RHO.items():
         bar.bar(x, mean, yerr=sd, color="0.8", edgecolor="k", lw=0.5, capsize=4)
         labels.append(f"{species}\n(Kaschube)")

@@ -12,6 +12,7 @@ import pytest
 from cortexsim.analysis import find_pinwheels
 from cortexsim.analysis.cli import main as analysis_main
 from cortexsim.analysis.gcal_analysis import analyse_gcal_run, is_gcal_run, stable_from
+from cortexsim.analysis.peak_fit_spacing import peak_fit_spacing
 from run_folders import write_gcal_folder, write_som_folder
 
 # its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
@@ -59,6 +60,10 @@ def test_density_is_count_times_spacing_squared_over_area(gcal_folder):
     assert abs(r["spacing"] / WAVELENGTH - 1) < 0.1                    # the synthesised wavelength
     assert r["rho"] == pytest.approx(n / ((H - 1) * (W - 1) / r["spacing"] ** 2), rel=1e-12)
     assert r["spacing_sheet"] == pytest.approx(r["spacing"] / 40.0)     # v1_density of the folder
+    # with Stevens et al.'s Lambda: the same pinwheels over the same area
+    assert abs(r["spacing_peak_fit"] / WAVELENGTH - 1) < 0.1
+    assert r["spacing_peak_fit"] == pytest.approx(peak_fit_spacing(sel * np.exp(2j * pref)), rel=1e-12)
+    assert r["rho_peak_fit"] == pytest.approx(n * r["spacing_peak_fit"] ** 2 / ((H - 1) * (W - 1)), rel=1e-12)
     assert r["selectivity"] == pytest.approx(float(sel.mean()), rel=1e-6)
     assert r["stats"]["od"]["spacing_px"] is None and "ocular dominance" in r["od_note"]
     assert r["provenance"]["model"] == "gcal" and r["provenance"]["config"]["gcal"]["v1_density"] == 40.0
@@ -76,14 +81,16 @@ def test_report_numbers_equal_the_analysis_functions(gcal_folder, tmp_path, caps
         assert (out / f).stat().st_size > 0
     r = analyse_gcal_run(run)
     saved = json.loads((out / "stats.json").read_text())
-    for key in ("rho", "spacing", "selectivity", "n_pinwheels", "stable_from"):
+    for key in ("rho", "spacing", "rho_peak_fit", "spacing_peak_fit", "selectivity", "n_pinwheels", "stable_from"):
         assert saved["gcal"][key] == r[key]
+    assert f"rho = {r['rho_peak_fit']:.3f}" in printed
     assert [tuple(p) for p in saved["gcal"]["stability"]] == r["stability"]
     assert saved["stats"]["pinwheels"]["count"] == len(find_pinwheels(sel * np.exp(2j * pref), periodic=False))
     assert saved["stats"]["pinwheels"]["density_per_hypercolumn"] == r["rho"]
     assert saved["stats"]["crossing_angles"]["mean_deg"] is None and saved["notes"]
     rows = dict(csv.reader((out / "stats.csv").read_text().splitlines()))
     assert float(rows["gcal.rho"]) == pytest.approx(r["rho"], rel=1e-12)
+    assert float(rows["gcal.rho_peak_fit"]) == pytest.approx(r["rho_peak_fit"], rel=1e-12)
     assert float(rows["gcal.stability.20"]) == pytest.approx(r["stability"][1][1], rel=1e-12)
     assert rows["provenance.model"] == "gcal"
     # and `cortexsim compare` reads the same map

@@ -13,6 +13,7 @@ from cortexsim.analysis.contours import (
     pinwheel_od_position,
 )
 from cortexsim.analysis.overlays import MapOverlays, map_overlays
+from cortexsim.analysis.peak_fit_spacing import peak_fit_density, peak_fit_spacing
 from cortexsim.analysis.fields import as_field, maps_from_weights, orientation, retinotopy_from_weights
 from cortexsim.analysis.pinwheels import (
     find_pinwheels, match_points, pinwheel_density, pinwheels_by_contours, pinwheels_by_winding,
@@ -29,6 +30,7 @@ __all__ = [
     "as_field", "orientation", "maps_from_weights", "retinotopy_from_weights",
     "find_pinwheels", "pinwheels_by_contours", "pinwheels_by_winding", "pinwheel_density", "match_points",
     "column_spacing", "od_spacing", "peak_wavelength", "local_column_spacing", "power_spectrum", "radial_spectrum",
+    "peak_fit_spacing", "peak_fit_density",
     "iso_orientation_contours", "od_borders", "crossing_angles", "crossing_angle_histogram",
     "distance_to_od_border", "pinwheel_od_position",
     "zone_masks", "zone_statistics", "orientation_critical_points",

@@ -181,8 +181,8 @@ def _png_bytes(fig, description: str) -> bytes:
 
 def gcal_csv_rows(result: dict[str, Any]) -> dict[str, Any]:
     """The ``gcal.*`` rows of stats.csv: the measures and SI per iteration."""
-    rows = {f"gcal.{k}": result[k] for k in ("rho", "spacing", "spacing_sheet", "selectivity", "n_pinwheels",
-                                             "stable_from", "iteration")}
+    rows = {f"gcal.{k}": result[k] for k in ("rho", "spacing", "spacing_sheet", "rho_peak_fit", "spacing_peak_fit",
+                                             "selectivity", "n_pinwheels", "stable_from", "iteration")}
     rows.update({f"gcal.stability.{it}": si for it, si in result["stability"]})
     return rows
 
@@ -260,7 +260,9 @@ def cmd_analyse(args: argparse.Namespace) -> int:
         fmt = lambda v, spec: "undefined" if v is None else format(v, spec)  # noqa: E731
         last_si = r["stability"][-2][1] if len(r["stability"]) > 1 else None
         print(f"GCAL, iteration {r['iteration']}: rho = {fmt(r['rho'], '.3f')} ({r['n_pinwheels']} pinwheels), "
-              f"Lambda = {fmt(r['spacing'], '.2f')} units, selectivity {r['selectivity']:.3f}, "
+              f"Lambda = {fmt(r['spacing'], '.2f')} units (with Stevens et al.'s fitted-peak Lambda "
+              f"{fmt(r['spacing_peak_fit'], '.2f')}: rho = {fmt(r['rho_peak_fit'], '.3f')}), "
+              f"selectivity {r['selectivity']:.3f}, "
               f"SI of the last snapshot {fmt(last_si, '.3f')}, stable (SI > 0.9) "
               + ("at no snapshot" if r["stable_from"] is None else f"from iteration {r['stable_from']:,}"))
         print(f"note: {r['od_note']}")

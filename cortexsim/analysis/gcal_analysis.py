@@ -9,8 +9,10 @@ SOM's maps are measured (:func:`cortexsim.analysis.analyse_map`, on an open shee
 
     rho = n_pinwheels * Lambda^2 / A,  A = (H - 1)(W - 1)   (Kaschube et al. 2010)
 
-with Lambda the power spectrum's mean wavelength on its ring (:mod:`.spacing`), and the
-stability index of Stevens, Law, Antolík & Bednar (2013) of each snapshot against the
+with Lambda the power spectrum's mean wavelength on its ring (:mod:`.spacing`); beside it
+``rho_peak_fit`` with Lambda measured as Stevens et al. (2013) measure it, the fitted peak of
+the ring-mean spectrum (:mod:`.peak_fit_spacing`), whose densities near pi are GCAL's
+published result; and the stability index of Stevens, Law, Antolík & Bednar (2013) of each snapshot against the
 final map,
 
     SI = 1 - (4 / (n pi)) sum_i |(F_i - O_i) mod pi/2|     (:func:`.gratings.stability_index`).
@@ -31,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from cortexsim.analysis.gratings import stability_index
+from cortexsim.analysis.peak_fit_spacing import peak_fit_spacing
 from cortexsim.analysis.stats import analyse_map
 from cortexsim.errors import ConfigError, CortexsimError
 
@@ -155,6 +158,7 @@ def analyse_gcal_run(run_dir: str | Path) -> dict[str, Any]:
 
     Returns a JSON-serialisable dict: ``rho`` (pinwheels per Lambda^2, None when Lambda is
     undefined), ``spacing`` (Lambda in V1 unit spacings, the measured map's pixels),
+    ``rho_peak_fit`` and ``spacing_peak_fit`` (the same with Stevens et al.'s Lambda),
     ``spacing_sheet`` (Lambda in sheet units), ``selectivity`` (mean), ``n_pinwheels``,
     ``stability`` ((iteration, SI) per snapshot, ending with the final map's (iteration, 1.0)),
     ``stable_from`` (the first snapshot's iteration from which SI stays > 0.9 through the last
@@ -181,7 +185,15 @@ def analyse_gcal_run(run_dir: str | Path) -> dict[str, Any]:
     lam = stats["orientation_spacing"]["spectral_px"]
     density = config.get("gcal", {}).get("v1_density")
     curve = stability_curve(snapshots, final)
+    try:
+        lam_fit = peak_fit_spacing(final.field, periodic=False)
+    except ConfigError:         # no peak to fit: undefined, as rho is without a spectral ring
+        lam_fit = None
+    n_pw = stats["pinwheels"]["count"]
+    H, W = final.field.shape
     return {"rho": stats["pinwheels"]["density_per_hypercolumn"], "spacing": lam,
+            "rho_peak_fit": None if lam_fit is None else float(n_pw * lam_fit ** 2 / ((H - 1) * (W - 1))),
+            "spacing_peak_fit": lam_fit,
             "spacing_sheet": None if lam is None or not density else float(lam / density),
             "selectivity": stats["selectivity"]["mean"], "n_pinwheels": stats["pinwheels"]["count"],
             # the final map's SI against itself is 1 by definition: only snapshots can show stability

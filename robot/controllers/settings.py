@@ -22,6 +22,10 @@ from cortexsim.memory import check_map_memory
 from ..scene import DOF_NAMES, SCENES_DIR, beside_or_shipped, load_preset
 
 KINDS = ("trn", "kohonen", "dls")
+#: The TRN's corrections as Schulten & Zeller's eq. [3] alone, without the measured-Jacobian probes
+#: and restarts that ``scenes/robot_trn.toml`` turns on: for experiments whose point is the map's own
+#: accuracy, or whose stored runs were made before (the long-drift runs).
+EQ3_CORRECTIONS_ONLY = {"correction_probes": 0, "correction_restarts": 0}
 
 
 def _pair(describe: str = "[initial, final], both > 0") -> Field:

@@ -29,7 +29,9 @@ again after the first steps) measures the arm's forward Jacobian where it stalle
 each DoF in turn by ``probe_bar``, ``F e_j = dv_j / dtheta_j``, before any restart; a new
 series follows with its damped least-squares inverse (Levenberg 1944; Wampler 1986),
 ``A = (F^T F + mu^2 I)^-1 F^T``, ``mu = PROBE_DAMPING sigma_max(F)``, each step at most
-``PROBE_TRUST_BAR`` in any DoF; up to n times while the error stays above 1 px.
+``PROBE_TRUST_BAR`` in any DoF, halved at every rise of the error, the series ended after
+``MEASURED_MAX_RISES`` rises in a row; up to n times while the error stays above 1 px.  A step that
+loses the gripper from view is followed by the best command seen, before the probes and restarts.
 A learning trial makes the coarse move, one correction (plus exploratory noise, so
 that the displacements span all directions while the Jacobians are still poor), and teaches the map the
 observed pair ``(v_1, theta_1)`` and displacement ``(v_1 - v_0, theta_1 - theta_0)``.
@@ -71,6 +73,7 @@ SECANT_MIN_PX = 1.0
 PROBE_ABOVE_PX = 1.0
 PROBE_DAMPING = 0.1
 PROBE_TRUST_BAR = 0.5       # largest change of any DoF in one step of a measured Jacobian
+MEASURED_MAX_RISES = 2      # a measured series stops after this many rises of the error in a row
 
 
 def damped_inverse(forward: np.ndarray, damping: float = PROBE_DAMPING) -> np.ndarray:
@@ -188,12 +191,19 @@ class TRNController(Policy):
         out = Reach()
         err = out.record(theta, obs, u)
         theta, obs, err = yield from self._corrections(u, theta, obs, err, jac, out, n_corr, k_corr, learn)
+        restarts = c.get("correction_restarts", 0)
+        if (c.get("correction_probes", 0) or restarts) and not obs.visible and np.isfinite(out.errors_px).any():
+            # A step lost the gripper (a poorly trained unit's Jacobian threw it out of view):
+            # go back to the best command seen, so that probes and restarts start from a seen arm.
+            theta, obs, err = yield from self._back_to_best(u, out)
         for _ in range(c.get("correction_probes", 0)):
             if not obs.visible or err <= max(PROBE_ABOVE_PX, c["tolerance_px"]):
                 break
             theta, obs, err = yield from self._probed_corrections(u, theta, obs, err, jac, out, n_corr, k_corr)
-        restarts = c.get("correction_restarts", 0)
-        restarted = bool(restarts) and np.isfinite(err) and err > max(RESTART_ABOVE_PX, c["tolerance_px"])
+            if not obs.visible:
+                theta, obs, err = yield from self._back_to_best(u, out)
+        # (A gripper still out of view after the return to the best command restarts too.)
+        restarted = bool(restarts) and not err <= max(RESTART_ABOVE_PX, c["tolerance_px"])
         if restarted:
             # Stalled: a fold of the arm's inverse (the units' branch cannot reach the target
             # inside the box, or their Jacobian steers the wrong way) -- start again from the
@@ -242,6 +252,7 @@ class TRNController(Policy):
         at_current = c.get("correction_jacobian", "target") == "current"
         secant = c.get("correction_update", "fixed") == "secant"
         box = command_box(self.settings) if c.get("correction_box", False) else None
+        rising, trust = 0, PROBE_TRUST_BAR
         for step in range(n_corr):
             if not obs.visible or err <= c["tolerance_px"]:
                 break
@@ -253,13 +264,21 @@ class TRNController(Policy):
             if measured:
                 # A trust region: a probe's column can be off (creep, the hysteresis band), and
                 # its damped inverse must not throw the arm across a fold on the strength of it.
+                # The region halves at every rise of the error (the gain alone would not shorten a capped step).
                 d = gain * (jac @ (u - obs.pixels))
-                new_theta, new_obs = yield theta + d * min(1.0, PROBE_TRUST_BAR / max(np.max(np.abs(d)), 1e-12))
+                new_theta, new_obs = yield theta + d * min(1.0, trust / max(np.max(np.abs(d)), 1e-12))
             elif box is None:
                 new_theta, new_obs = yield theta + gain * (jac @ (u - obs.pixels))
             else:
                 new_theta, new_obs = yield theta + gain * box_constrained_step(jac, u - obs.pixels, theta, box, gain)
             prev_err, err = err, out.record(new_theta, new_obs, u)
+            rising = rising + 1 if err > prev_err else 0
+            trust *= 0.5 if rising else 1.0
+            if measured and rising >= MEASURED_MAX_RISES:
+                # The measured linearization no longer describes the arm here: stop, and let the
+                # next probes measure again from the best command.
+                theta, obs = new_theta, new_obs
+                break
             if backtrack and err > prev_err + OVERSHOOT_PX:
                 # The step overshot or went the wrong way (a poor local Jacobian): halve the gain.
                 gain = max(0.5 * gain, MIN_GAIN)
@@ -277,6 +296,11 @@ class TRNController(Policy):
                                    rate_floor=c.get("continued_rate_floor", 0.0))
             theta, obs = new_theta, new_obs
         return theta, obs, err
+
+    def _back_to_best(self, u: np.ndarray, out: Reach):
+        """Send the best command of ``out`` again; returns (command, observation, error)."""
+        theta, obs = yield out.commands[int(np.nanargmin(out.errors_px))]
+        return theta, obs, out.record(theta, obs, u)
 
     def _probed_corrections(self, u: np.ndarray, theta: np.ndarray, obs: Observation, err: float,
                             jac: np.ndarray, out: Reach, n_corr: int, k_corr: int):

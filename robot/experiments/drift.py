@@ -175,10 +175,14 @@ def run_mode(map_path: Path, condition: dict[str, float], mode: dict[str, float]
     after each movement of the reach, 0 = the coarse move).
     """
     from ..controllers import make_plant, make_targets
+    from ..controllers.settings import EQ3_CORRECTIONS_ONLY
     from ..controllers.store import load_controller
 
     ctl, meta = load_controller(map_path)
     settings = copy.deepcopy(meta["settings"])
+    # The long-drift runs are eq. [3]'s corrections (and ``returned`` counts one return at most):
+    # a map trained since the preset turned probes and restarts on keeps them off here.
+    settings["controller"].update(EQ3_CORRECTIONS_ONLY)
     settings["controller"].update(mode)
     ctl.settings = settings
     drifty = copy.deepcopy(settings)
