@@ -16,6 +16,15 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))  # for tests/reference.py
 
+if os.environ.get("PYTEST_XDIST_WORKER") and "TI_OFFLINE_CACHE_FILE_PATH" not in os.environ:
+    # One Taichi offline cache per xdist worker: two workers compiling the same kernel into one
+    # cache is the suspect of a Vulkan launch that once failed in CI with "argument not found"
+    # (not reproduced; each worker then compiles its own kernels once).
+    import taichi as ti
+
+    os.environ["TI_OFFLINE_CACHE_FILE_PATH"] = os.path.join(
+        ti.lang.impl.default_cfg().offline_cache_file_path, f"xdist-{os.environ['PYTEST_XDIST_WORKER']}")
+
 
 def _test_archs() -> list[str]:
     from cortexsim import backend
