@@ -20,10 +20,17 @@ if os.environ.get("PYTEST_XDIST_WORKER") and "TI_OFFLINE_CACHE_FILE_PATH" not in
     # One Taichi offline cache per xdist worker: two workers compiling the same kernel into one
     # cache is the suspect of a Vulkan launch that once failed in CI with "argument not found"
     # (not reproduced; each worker then compiles its own kernels once).
+    # A new worker cache starts as a copy of the shared one, so that kernels compiled before
+    # (by a run in one process, or by an earlier version) are not compiled again.
+    import shutil
+
     import taichi as ti
 
-    os.environ["TI_OFFLINE_CACHE_FILE_PATH"] = os.path.join(
-        ti.lang.impl.default_cfg().offline_cache_file_path, f"xdist-{os.environ['PYTEST_XDIST_WORKER']}")
+    shared_cache = ti.lang.impl.default_cfg().offline_cache_file_path
+    worker_cache = os.path.join(shared_cache, f"xdist-{os.environ['PYTEST_XDIST_WORKER']}")
+    if not os.path.isdir(worker_cache) and os.path.isdir(shared_cache):
+        shutil.copytree(shared_cache, worker_cache, ignore=shutil.ignore_patterns("xdist-*"))
+    os.environ["TI_OFFLINE_CACHE_FILE_PATH"] = worker_cache
 
 
 def _test_archs() -> list[str]:
