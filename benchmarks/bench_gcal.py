@@ -6,13 +6,15 @@ densities (scenes/gcal.toml: V1 48, LGN and retina 24 on 1 x 1): render two elon
 Gaussians, LGN ON/OFF with gain control, 16 V1 settling steps, Hebbian learning with
 normalisation and the homeostatic threshold.
 
-    python benchmarks/bench_gcal.py                 # the preset's density, 300 iterations
+    python benchmarks/bench_gcal.py                 # the preset's density, 768 iterations
     python benchmarks/bench_gcal.py --quick         # a smoke test
     python benchmarks/bench_gcal.py --warmup 3000   # timed once the map has begun to form
     python benchmarks/bench_gcal.py --density 98 --arch cuda
 
-Peers, measured in the same run: the dense settling loop (every lateral connection, as
-cortexsim did before the sparse one: ``GCALNetwork(sparse=False)``), and the numpy
+Peers, measured in the same run: on the CPU, the default runs a block of V1 iterations
+in one launch on two threads (kernels/gcal_two_core.py); beside it the same kernels as one
+launch per stage (the compute graph the GPU runs: ``train(two_core=False)``), the dense
+settling loop (every lateral connection: ``GCALNetwork(sparse=False)``), and the numpy
 implementation of tests/gcal_reference.py (float64, whole-sheet shifts: an independent
 transcription of the equations, not an optimised code).  Topographica
 0.9.8 runs only on Python 2 and is not run here: its GCAL notebook reports about 7
@@ -40,11 +42,11 @@ def _preset_density() -> float:
 
 
 def _time_cortexsim(density: float, n: int, arch: str, chunk: int, warmup: int) -> tuple[dict, float, float]:
-    """Both settling loops on the same network, initial weights and stimuli, in alternating chunks of
-    ``chunk`` iterations (so a shared machine's load falls on both alike).  Returns ({"sparse": ...,
-    "dense": ...} each (mean, median chunk, best chunk) wall ms/iteration, rendering the stimuli
-    included), the compile + first-iterations time, and the sparse path's fraction of V1 units
-    active after settling.  ``warmup``: iterations trained first (untimed; both paths start from
+    """The implementations on the same initial weights and stimuli, in alternating chunks of
+    ``chunk`` iterations (so a shared machine's load falls on all alike).  Returns ({"default": ...,
+    "graph": ... (CPU only), "dense": ...} each (mean, median chunk, best chunk) wall ms/iteration,
+    rendering the stimuli included), the compile + first-iterations time, and the default path's
+    fraction of V1 units active after settling.  ``warmup``: iterations trained first (untimed; both paths start from
     those weights), since V1's activity, and so the sparse path's work, falls as the map forms."""
     from cortexsim import backend
     from cortexsim.models.gcal import GCAL
@@ -58,11 +60,15 @@ def _time_cortexsim(density: float, n: int, arch: str, chunk: int, warmup: int) 
     start_state = m.get_state()
     stimuli = m.block_stimuli(warmup // 4096 + 1)
     t0 = time.perf_counter()
+    on_cpu = arch == "cpu"
+    kinds = {"default": (True, on_cpu), "graph": (True, False), "dense": (False, on_cpu)}
+    if not on_cpu:
+        kinds.pop("graph")  # the default is the graph there
     nets = {}
-    for kind in ("sparse", "dense"):
-        net = GCALNetwork(geom, params, sparse=kind == "sparse")
+    for kind, (sparse, _two) in kinds.items():
+        net = GCALNetwork(geom, params, sparse=sparse)
         net.set_arrays(start_state)
-        net.train(src.render(stimuli[:2], geom.retina_centres))
+        net.train(src.render(stimuli[:2], geom.retina_centres), two_core=_two)
         nets[kind] = net
     nets["dense"].theta.to_numpy()
     first = time.perf_counter() - t0
@@ -72,10 +78,10 @@ def _time_cortexsim(density: float, n: int, arch: str, chunk: int, warmup: int) 
         part = stimuli[start % len(stimuli):][:chunk]
         for kind, net in nets.items():
             w0 = time.perf_counter()
-            net.train(src.render(part, geom.retina_centres))
+            net.train(src.render(part, geom.retina_centres), two_core=kinds[kind][1])
             net.theta.to_numpy()  # waits for the device
             times[kind].append((time.perf_counter() - w0) / len(part) * 1e3)
-        active.append(float(np.mean(nets["sparse"].v1_activity() > 0)))
+        active.append(float(np.mean(nets["default"].v1_activity() > 0)))
     out = {k: (float(np.mean(v)), float(np.median(v)), float(np.min(v))) for k, v in times.items()}
     return out, first, float(np.mean(active))
 
@@ -105,10 +111,11 @@ def _time_numpy(density: float, n: int) -> float:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--density", type=float, default=None, help="V1 density (default: scenes/gcal.toml's)")
-    ap.add_argument("--iterations", type=int, default=300)
+    ap.add_argument("--iterations", type=int, default=768)
     ap.add_argument("--numpy-iterations", type=int, default=5)
     ap.add_argument("--arch", default="cpu")
-    ap.add_argument("--chunk", type=int, default=10, help="iterations per timed chunk")
+    ap.add_argument("--chunk", type=int, default=256,
+                    help="iterations per timed chunk (training's: the LGN and V1 of 256 iterations a launch each)")
     ap.add_argument("--warmup", type=int, default=0,
                     help="iterations trained before timing (e.g. 3000: a forming map, sparser activity)")
     ap.add_argument("--quick", action="store_true", help="a few iterations only")
@@ -118,19 +125,21 @@ def main(argv: list[str] | None = None) -> int:
     n_np = 1 if args.quick else args.numpy_iterations
     timed, first, active = _time_cortexsim(density, n, args.arch, args.chunk, 0 if args.quick else args.warmup)
     np_ms = _time_numpy(density, n_np)
-    sparse = timed["sparse"][0]
+    base = timed["default"][0]
     print(f"GCAL, V1 density {density:g} on 1 x 1 (LGN, retina 24), 16 settling steps, {n} iterations each "
           f"in alternating chunks of {args.chunk} ({args.arch}) after {args.warmup} untimed; "
           f"compile + 2 iterations: {first:.1f} s; "
           f"V1 units active after settling: {100 * active:.1f} %")
-    print(f"{'implementation':<50} {'ms/iter':>8} {'median':>8} {'best':>8} {'cortexsim sparse faster by':>27}")
-    rows = (("cortexsim, sparse settling (the default)", timed["sparse"]),
-            ("cortexsim, dense settling (every connection)", timed["dense"]))
-    for name, (mean, med, best) in rows:
-        print(f"{name:<50} {mean:8.2f} {med:8.2f} {best:8.2f} {mean / sparse:26.1f}x")
-    print(f"{f'numpy reference ({n_np} iterations)':<50} {np_ms:8.1f} {'':>8} {'':>8} {np_ms / sparse:26.1f}x")
-    print(f"{'Topographica 0.9.8 (published, other hardware)':<50} {TOPOGRAPHICA_MS:8.1f} {'':>8} {'':>8} "
-          f"{TOPOGRAPHICA_MS / sparse:26.1f}x")
+    print(f"{'implementation':<58} {'ms/iter':>8} {'median':>8} {'best':>8} {'the default faster by':>27}")
+    labels = {"default": "cortexsim, the default" + (" (two threads, a launch per block)" if args.arch == "cpu" else ""),
+              "graph": "cortexsim, a launch per stage (the GPU's path)",
+              "dense": "cortexsim, dense settling (every connection)"}
+    for kind, (mean, med, best) in timed.items():
+        name = labels[kind]
+        print(f"{name:<58} {mean:8.2f} {med:8.2f} {best:8.2f} {mean / base:26.1f}x")
+    print(f"{f'numpy reference ({n_np} iterations)':<58} {np_ms:8.1f} {'':>8} {'':>8} {np_ms / base:26.1f}x")
+    print(f"{'Topographica 0.9.8 (published, other hardware)':<58} {TOPOGRAPHICA_MS:8.1f} {'':>8} {'':>8} "
+          f"{TOPOGRAPHICA_MS / base:26.1f}x")
     print("ms/iter: mean wall-clock time per iteration, rendering the stimuli included; median and best: of the "
           "chunks.  Topographica's figure is from its GCAL notebook (~7 min / 20,000 iterations, Intel i5, its demo "
           "density); not measured here.")

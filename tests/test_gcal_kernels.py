@@ -169,3 +169,65 @@ def test_sparse_and_dense_settling_agree_over_iterations(cpu):
     for name in a:
         np.testing.assert_allclose(a[name], b[name], rtol=1e-3, atol=1e-6, err_msg=name)
     np.testing.assert_allclose(nets[0].respond(imgs[:3]), nets[1].respond(imgs[:3]), rtol=1e-3, atol=1e-4)
+
+
+def test_two_thread_block_is_bit_for_bit_the_same_however_the_threads_ran(cpu):
+    # kernels.gcal_two_core runs a block of V1 iterations in one launch, rows split between two
+    # threads.  Whether the threads met, one ran alone, or one handed its rows over mid-block,
+    # every array must be identical (a load-dependent result would break reproducibility), and
+    # equal the graph path's, which runs the same per-unit functions compiled in other kernels
+    # (the same up to float rounding).
+    from cortexsim.kernels.two_core import MAX_SLOW, SLOW_SPINS, WAIT_SPINS
+
+    geom = make_geometry(**TINY)
+    imgs = _images(geom, 12, 6)
+    graph = GCALNetwork(geom, GCALParams())
+    graph.initialize(np.random.default_rng(4))
+    start = graph.get_arrays()
+    graph.train(imgs, two_core=False)
+    expected = {**graph.get_arrays(), "act": graph.v1_activity()}
+    expected_resp = graph.respond(imgs[:3], two_core=False)
+    assert np.abs(expected["w_aff"] - start["w_aff"]).max() > 1e-4  # it learned
+    net = GCALNetwork(geom, GCALParams())
+    two = net.kernel.two_core()
+    runs = {"both": dict(), "alone": dict(wait_spins=0), "hand-over": dict(slow_spins=1, max_slow=1)}
+    first = None
+    for name, limits in runs.items():
+        two.wait_spins, two.slow_spins, two.max_slow = WAIT_SPINS, SLOW_SPINS, MAX_SLOW
+        for k, v in limits.items():
+            setattr(two, k, v)
+        net.set_arrays(start)
+        net.train(imgs[:5], two_core=True)  # two launches: blocks need not be whole
+        net.train(imgs[5:], two_core=True)
+        got = {**net.get_arrays(), "act": net.v1_activity()}
+        first = got if first is None else first
+        for key in got:
+            np.testing.assert_array_equal(got[key], first[key], err_msg=f"{name}: {key}")
+            np.testing.assert_allclose(got[key], expected[key], rtol=1e-5, atol=1e-7, err_msg=f"{name}: {key}")
+        resp = net.respond(imgs[:3], two_core=True)  # learning and homeostasis off: the state is unchanged
+        for key, value in net.get_arrays().items():
+            np.testing.assert_array_equal(value, got[key], err_msg=f"{name}: respond changed {key}")
+        first_resp = resp if name == "both" else first_resp
+        np.testing.assert_array_equal(resp, first_resp, err_msg=name)
+        np.testing.assert_allclose(resp, expected_resp, rtol=1e-5, atol=1e-7)
+        report = two.last_launch()
+        if name == "alone":
+            assert report["alone_from"] == 0
+        if name == "hand-over":  # a wait of one spin is slow: one thread finished alone
+            assert report["alone_from"] is not None
+    two.wait_spins, two.slow_spins, two.max_slow = WAIT_SPINS, SLOW_SPINS, MAX_SLOW
+
+
+def test_lgn_block_equals_one_image_at_a_time(cpu):
+    # a block of images' LGN activity in one launch: each image as if alone
+    geom = make_geometry(**TINY)
+    net = GCALNetwork(geom, GCALParams())
+    imgs = _images(geom, 3, 11)
+    singles = [net.lgn_activity(img) for img in imgs]
+    lg = net.run_lgn(imgs, full=True)
+    n = geom.n_lgn
+    on, off = (lg[k].to_numpy()[:3 * n * n].reshape(3, n, n) for k in ("on", "off"))
+    for t, (on1, off1) in enumerate(singles):
+        np.testing.assert_array_equal(on[t], on1)
+        np.testing.assert_array_equal(off[t], off1)
+    assert not np.array_equal(singles[0][0], singles[1][0])  # different images, different activity

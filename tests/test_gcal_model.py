@@ -80,3 +80,26 @@ def test_fit_on_a_stimulus_source(cpu):
     assert a.t_ == b.t_ == 12 and not np.array_equal(a.weights_, b.weights_)
     # 10 % contrast drives V1 less than 100 %: the smoothed activity stays lower
     assert a.average_activity_.mean() < b.average_activity_.mean()
+
+
+def test_training_images_are_the_rotated_gaussians():
+    # ElongatedGaussians.render evaluates a quadratic form in float32; against the formula in its
+    # docstring, in float64 with explicitly rotated coordinates
+    from cortexsim.features.gcal_stimuli import ElongatedGaussians
+
+    src = ElongatedGaussians(contrast=0.7)
+    params = src.sample(6, np.random.default_rng(3))
+    centres = np.linspace(-1.2, 1.2, 37)
+    got = src.render(params, centres)
+    sy = src.size / 2
+    sx = src.aspect_ratio * sy
+    y, x = np.meshgrid(centres, centres, indexing="ij")
+    want = np.zeros(got.shape)
+    for i, pats in enumerate(params):
+        for cx, cy, th in pats:
+            u = (x - cx) * np.cos(th) + (y - cy) * np.sin(th)
+            v = -(x - cx) * np.sin(th) + (y - cy) * np.cos(th)
+            want[i] += np.exp(-u ** 2 / (2 * sx ** 2) - v ** 2 / (2 * sy ** 2))
+    want *= 0.7
+    assert got.dtype == np.float32 and want.max() > 0.5
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-6)

@@ -50,13 +50,19 @@ class ElongatedGaussians:
         params = np.asarray(params, np.float64).reshape(-1, self.n_patterns, 3)
         sy = self.size / 2
         sx = self.aspect_ratio * sy
-        y = centres[None, :, None]
-        x = centres[None, None, :]
-        out = np.zeros((params.shape[0], centres.size, centres.size), np.float64)
+        out = np.zeros((params.shape[0], centres.size, centres.size), np.float32)
+        # u^2/2sx^2 + v^2/2sy^2 as the quadratic form a dx^2 + b dx dy + c dy^2 (u, v: dx, dy rotated
+        # by the orientation), its coefficients in float64, the image in float32 (what GCAL reads):
+        # one full-image exponential per pattern, the rest on rows and columns
+        ix, iy = 0.5 / sx ** 2, 0.5 / sy ** 2
+        f32 = np.float32
         for k in range(self.n_patterns):
-            cx, cy, th = (params[:, k, i][:, None, None] for i in range(3))
-            dx, dy = x - cx, y - cy
-            u = dx * np.cos(th) + dy * np.sin(th)
-            v = -dx * np.sin(th) + dy * np.cos(th)
-            out += np.exp(-u ** 2 / (2 * sx ** 2) - v ** 2 / (2 * sy ** 2))
-        return (self.contrast * out).astype(np.float32)
+            cx, cy, th = (params[:, k, i] for i in range(3))
+            co, si = np.cos(th), np.sin(th)
+            a = (co ** 2 * ix + si ** 2 * iy).astype(f32)[:, None, None]
+            b = (2 * co * si * (ix - iy)).astype(f32)[:, None, None]
+            c = (si ** 2 * ix + co ** 2 * iy).astype(f32)[:, None, None]
+            dx = (centres[None, None, :] - cx[:, None, None]).astype(f32)   # (n, 1, R)
+            dy = (centres[None, :, None] - cy[:, None, None]).astype(f32)   # (n, R, 1)
+            out += np.exp(-((a * dx ** 2 + c * dy ** 2) + (b * dy) * dx))
+        return (np.float32(self.contrast) * out).astype(np.float32, copy=False)

@@ -16,6 +16,9 @@ from ..errors import ConfigError
 from ..kernels.gcal import make_gcal_kernel
 from ..kernels.gcal_geometry import GCALGeometry, gaussian_on, lateral_inside
 
+#: Images whose LGN activity is computed in one launch (the LGN depends on the retina alone).
+LGN_BLOCK = 256
+
 #: The device arrays of a network, with their roles (saved in checkpoints).
 STATE_ARRAYS = ("w_aff", "w_exc", "w_inh", "theta", "avg")
 
@@ -97,7 +100,7 @@ class GCALNetwork:
         self.act = [ti.ndarray(f32, shape=(n_pad,)), ti.ndarray(f32, shape=(n_pad,))]
         for a in self.act:
             a.from_numpy(np.zeros(n_pad, np.float32))
-        self.lgn_aff, self.on1, self.off1, self.on, self.off = (ti.ndarray(f32, shape=(NL, NL)) for _ in range(5))
+        self._lgn: dict[str, object] = {}  # a block of images' LGN arrays (_lgn_arrays)
         dog, gcw = lgn_kernels(geom, params)
         self.dog = ti.ndarray(f32, shape=dog.shape)
         self.dog.from_numpy(dog)
@@ -109,18 +112,15 @@ class GCALNetwork:
         self.inh_rate.from_numpy((params.inh_lr / counts_i).astype(np.float32))
         self.aff_rate = params.aff_lr / geom.aff_field.size
         self._retina = None
-        self.exc_bound = 0.0  # set with the weights (set_arrays)
+        self.on_cpu = ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64)
 
     def set_arrays(self, arrays: dict[str, np.ndarray]) -> None:
-        # the sparse settling skips inhibitory sums that cannot matter, which needs w_inh >= 0
-        # (kernels.gcal); the initial weights are and eq. 5 keeps them so
+        # eq. 5's divisive normalisation is an L1 normalisation only for non-negative weights; the
+        # initial weights are and eq. 5 keeps them so
         if np.any(np.asarray(arrays["w_inh"]) < 0):
             raise ConfigError("w_inh", "must be non-negative (GCAL's weights are)")
         for name in STATE_ARRAYS:
             getattr(self, name).from_numpy(np.ascontiguousarray(arrays[name], np.float32))
-        # a bound on gamma_E sum_p w_exc[j, p] (the fixed excitatory fields), with room for rounding
-        self.exc_bound = float(np.abs(np.asarray(arrays["w_exc"], np.float64)).sum(axis=1).max()
-                               * self.params.exc_strength * (1 + 1e-4))
 
     def get_arrays(self) -> dict[str, np.ndarray]:
         return {name: getattr(self, name).to_numpy() for name in STATE_ARRAYS}
@@ -131,41 +131,78 @@ class GCALNetwork:
         self.set_arrays({**w, "theta": np.full(N, self.params.theta_init, np.float32),
                          "avg": np.full(N, self.params.mu, np.float32)})
 
-    def _upload(self, images: np.ndarray):
+    def _lgn_arrays(self, n: int) -> dict:
+        """The LGN arrays of a block of ``n`` images (kept and reused; grown when a block is larger)."""
         import taichi as ti
 
-        images = np.ascontiguousarray(images, np.float32)
+        if self._lgn.get("n", 0) < n:
+            NL = self.geom.n_lgn
+            self._lgn = {"aff": ti.ndarray(ti.f32, shape=(n, NL, NL))}
+            self._lgn.update({name: ti.ndarray(ti.f32, shape=(n * NL * NL,)) for name in ("on1", "off1", "on", "off")})
+            self._lgn["on_cols"] = ti.ndarray(ti.i32, shape=(n, NL, NL))
+            self._lgn["on_before"] = ti.ndarray(ti.i32, shape=(n, NL, NL + 1))
+            self._lgn["n"] = n
+        return self._lgn
+
+    def run_lgn(self, images: np.ndarray, full: bool = False) -> dict:
+        """LGN activity of every image of ``images`` (n, R, R), in one launch."""
+        import taichi as ti
+
+        n = images.shape[0]
+        images = np.ascontiguousarray(images, np.float32).reshape(-1)  # read flat (kernels.gcal)
         if self._retina is None or self._retina.shape != images.shape:
             self._retina = ti.ndarray(ti.f32, shape=images.shape)
         self._retina.from_numpy(images)
-        return self._retina
+        lg, p = self._lgn_arrays(n), self.params
+        self.kernel.lgn_block(self._retina, n, self.dog, self.gcw, lg["aff"], lg["on1"], lg["off1"],
+                              lg["on"], lg["off"], lg["on_cols"], lg["on_before"], p.lgn_strength, p.gc_strength,
+                              p.gc_k, full)
+        return lg
 
-    def _present(self, retina, t: int, learn: bool) -> None:
+    def _v1_args(self, lg: dict) -> dict:
         p = self.params
-        args = {"retina": retina, "t": int(t), "dog": self.dog, "gcw": self.gcw, "aff": self.lgn_aff,
-                "on1": self.on1, "off1": self.off1, "on": self.on, "off": self.off, "w_aff": self.w_aff,
-                "w_exc": self.w_exc, "w_inh": self.w_inh, "aff_in": self.aff_in, "act_a": self.act[0],
-                "act_b": self.act[1], "theta": self.theta, "avg": self.avg, "inh_rate": self.inh_rate,
-                "lgn_strength": p.lgn_strength, "gc_strength": p.gc_strength, "gc_k": p.gc_k,
-                "aff_strength": p.aff_strength, "exc_strength": p.exc_strength, "inh_strength": -p.inh_strength,
-                "exc_bound": self.exc_bound,
-                "aff_rate": self.aff_rate, "beta": p.beta, "lam": p.lam if p.homeostasis else 0.0, "mu": p.mu}
-        self.kernel.present(args, learn)
+        return {"on": lg["on"], "off": lg["off"], "on_cols": lg["on_cols"], "on_before": lg["on_before"],
+                "w_aff": self.w_aff, "w_exc": self.w_exc, "w_inh": self.w_inh, "aff_in": self.aff_in,
+                "act_a": self.act[0], "act_b": self.act[1], "theta": self.theta, "avg": self.avg,
+                "inh_rate": self.inh_rate, "aff_strength": p.aff_strength, "exc_strength": p.exc_strength,
+                "inh_strength": -p.inh_strength, "aff_rate": self.aff_rate, "beta": p.beta,
+                "lam": p.lam if p.homeostasis else 0.0, "mu": p.mu}
 
-    def train(self, images: np.ndarray) -> None:
-        """One GCAL iteration per retina image (n, R, R): settle, then learn."""
-        retina = self._upload(images)
-        for t in range(images.shape[0]):
-            self._present(retina, t, learn=True)
+    def train(self, images: np.ndarray, two_core: bool | None = None) -> None:
+        """One GCAL iteration per retina image (n, R, R): settle, then learn.  ``two_core``: run
+        V1 as one launch on two threads (:mod:`cortexsim.kernels.gcal_two_core`; default: on the
+        CPU) or as one compute graph per iteration; the results are the same."""
+        if two_core is None:
+            two_core = self.on_cpu
+        for start in range(0, images.shape[0], LGN_BLOCK):
+            part = images[start:start + LGN_BLOCK]
+            args = self._v1_args(self.run_lgn(part))
+            if two_core:
+                self.kernel.two_core().train(args, 0, part.shape[0])
+            else:
+                for t in range(part.shape[0]):
+                    self.kernel.present({**args, "t": t}, learn=True)
 
-    def respond(self, images: np.ndarray) -> np.ndarray:
-        """Settled V1 activity (n, H, W) for each image, with learning and homeostasis off."""
-        retina = self._upload(images)
+    def respond(self, images: np.ndarray, two_core: bool | None = None) -> np.ndarray:
+        """Settled V1 activity (n, H, W) for each image, with learning and homeostasis off
+        (``two_core`` as in :meth:`train`)."""
+        import taichi as ti
+
+        if two_core is None:
+            two_core = self.on_cpu
         n = self.geom.n_v1
         out = np.empty((images.shape[0], n, n), np.float32)
-        for t in range(images.shape[0]):
-            self._present(retina, t, learn=False)
-            out[t] = self.v1_activity()
+        for start in range(0, images.shape[0], LGN_BLOCK):
+            part = images[start:start + LGN_BLOCK]
+            args = self._v1_args(self.run_lgn(part))
+            if two_core:
+                got = ti.ndarray(ti.f32, shape=(part.shape[0], n * n))
+                self.kernel.two_core().respond(args, 0, part.shape[0], got)
+                out[start:start + part.shape[0]] = got.to_numpy().reshape(-1, n, n)
+            else:
+                for t in range(part.shape[0]):
+                    self.kernel.present({**args, "t": t}, learn=False)
+                    out[start + t] = self.v1_activity()
         return out
 
     def v1_activity(self, act=None) -> np.ndarray:
@@ -175,9 +212,7 @@ class GCALNetwork:
         return a.reshape(side, side)[pad:pad + n, pad:pad + n]
 
     def lgn_activity(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(ON, OFF) LGN activity for one retina image."""
-        retina = self._upload(image[None])
-        p = self.params
-        self.kernel.lgn(retina, 0, self.dog, self.gcw, self.lgn_aff, self.on1, self.off1, self.on, self.off,
-                        p.lgn_strength, p.gc_strength, p.gc_k)
-        return self.on.to_numpy(), self.off.to_numpy()
+        """(ON, OFF) LGN activity for one retina image, on every LGN unit."""
+        lg = self.run_lgn(image[None], full=True)
+        NL = self.geom.n_lgn
+        return (lg["on"].to_numpy()[:NL * NL].reshape(NL, NL), lg["off"].to_numpy()[:NL * NL].reshape(NL, NL))
