@@ -25,8 +25,8 @@ import taichi as ti
 
 from .blocks import make_blocks
 from .elastic_net import make_new_weight
-from .two_core import (MAX_SLOW, SLOTS, SLOW_SPINS, SYNC_SIZE, WAIT_SPINS, claim_role, launch_report,
-                       leave_if_asked, other_pair, publish)
+from .two_core import (MAX_SLOW, SLOTS, SLOW_SPINS, WAIT_SPINS, claim_role, exchange_buffers, launch_report,
+                       leave_if_asked, other_pair, publish, reset_counters)
 
 
 class TwoCoreElasticNetKernel:
@@ -96,9 +96,7 @@ class TwoCoreElasticNetKernel:
                       pair_unit: ti.types.ndarray(dtype=ti.i32, ndim=1),
                       beta: ti.f32, slots: ti.i32, wait_spins: ti.i32, slow_spins: ti.i32, max_slow: ti.i32,
                       t0: ti.i32, t1: ti.i32):
-            ti.loop_config(serialize=True)
-            for k in range(SYNC_SIZE):  # a first (serial) task: reset the counters
-                sync[k] = 0
+            reset_counters(sync)
             for _ in range(slots):
                 role, alone = claim_role(sync, wait_spins)
                 if role <= 1:
@@ -147,8 +145,7 @@ class TwoCoreElasticNetKernel:
         if t1 <= t0:
             return
         if self._buffers is None:
-            self._buffers = (ti.ndarray(ti.i32, shape=(SYNC_SIZE,)), ti.ndarray(ti.f32, shape=(4,)),
-                             ti.ndarray(ti.i32, shape=(4,)))
+            self._buffers = exchange_buffers()
         sync, pair_min, pair_unit = self._buffers
         self._train(w, w_new, dist, x, k_width, alpha, sync, pair_min, pair_unit, float(beta), SLOTS,
                     self.wait_spins, self.slow_spins, self.max_slow, t0, t1)

@@ -23,8 +23,8 @@ took over the other's rows (:mod:`.two_core`'s claim and hand-over).
 
 import taichi as ti
 
-from .two_core import (MAX_SLOW, SLOTS, SLOW_SPINS, SYNC_SIZE, WAIT_SPINS, claim_role, launch_report,
-                       leave_if_asked, other_pair, publish)
+from .two_core import (MAX_SLOW, SLOTS, SLOW_SPINS, WAIT_SPINS, claim_role, exchange_buffers, launch_report,
+                       leave_if_asked, other_pair, publish, reset_counters)
 
 nd1 = ti.types.ndarray(dtype=ti.f32, ndim=1)
 nd2 = ti.types.ndarray(dtype=ti.f32, ndim=2)
@@ -87,9 +87,7 @@ class TwoCoreGCAL:
                       beta: ti.f32, lam: ti.f32, mu: ti.f32, sync: ni1, pair_min: nd1, pair_unit: ni1,
                       slots: ti.i32, wait_spins: ti.i32, slow_spins: ti.i32, max_slow: ti.i32,
                       t0: ti.i32, t1: ti.i32, learn: ti.i32, out: nd2):
-            ti.loop_config(serialize=True)
-            for k in range(SYNC_SIZE):  # a first (serial) task: reset the counters
-                sync[k] = 0
+            reset_counters(sync)
             for _ in range(slots):
                 role, alone = claim_role(sync, wait_spins)
                 if role <= 1:
@@ -145,8 +143,7 @@ class TwoCoreGCAL:
         if t1 <= t0:
             return
         if self._buffers is None:
-            self._buffers = (ti.ndarray(ti.i32, shape=(SYNC_SIZE,)), ti.ndarray(ti.f32, shape=(4,)),
-                             ti.ndarray(ti.i32, shape=(4,)))
+            self._buffers = exchange_buffers()
         sync, pair_min, pair_unit = self._buffers
         a = args
         self._train(a["on"], a["off"], a["on_cols"], a["on_before"], a["w_aff"], a["w_exc"], a["w_inh"],

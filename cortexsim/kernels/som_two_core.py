@@ -18,8 +18,8 @@ import taichi as ti
 
 from .blocks import make_blocks, make_nearest_in_range
 from .sheet_lattice import disc_half_width, make_truncated_window
-from .two_core import (MAX_SLOW, SLOTS, SLOW_SPINS, SYNC_SIZE, WAIT_SPINS, claim_role, launch_report,
-                       leave_if_asked, lower_pair, other_pair, publish)
+from .two_core import (MAX_SLOW, SLOTS, SLOW_SPINS, WAIT_SPINS, claim_role, exchange_buffers, launch_report,
+                       leave_if_asked, lower_pair, other_pair, publish, reset_counters)
 
 
 class TwoCoreSomKernel:
@@ -94,9 +94,7 @@ class TwoCoreSomKernel:
                       pair_unit: ti.types.ndarray(dtype=ti.i32, ndim=1),
                       slots: ti.i32, wait_spins: ti.i32, slow_spins: ti.i32, max_slow: ti.i32,
                       t0: ti.i32, t1: ti.i32):
-            ti.loop_config(serialize=True)
-            for k in range(SYNC_SIZE):  # a first (serial) task: reset the counters
-                sync[k] = 0
+            reset_counters(sync)
             for _ in range(slots):
                 role, alone = claim_role(sync, wait_spins)
                 if role <= 1:
@@ -136,9 +134,7 @@ class TwoCoreSomKernel:
             return
         if self._buffers is None:
             self._buffers = (ti.ndarray(ti.f32, shape=(2, self.width + 1)),
-                             ti.ndarray(ti.i32, shape=(2, self.width + 1)),
-                             ti.ndarray(ti.i32, shape=(SYNC_SIZE,)),
-                             ti.ndarray(ti.f32, shape=(4,)), ti.ndarray(ti.i32, shape=(4,)))
+                             ti.ndarray(ti.i32, shape=(2, self.width + 1)), *exchange_buffers())
         h_col, col_index, sync, pair_min, pair_unit = self._buffers
         self._train(w, x, sigma, eps, winners, h_col, col_index, sync, pair_min, pair_unit, SLOTS,
                     self.wait_spins, self.slow_spins, self.max_slow, t0, t1)

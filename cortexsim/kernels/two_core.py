@@ -53,6 +53,22 @@ SLOW_SPINS = 20_000     # a wait for the other's pair this long (~0.5 ms): the o
 MAX_SLOW = 4            # after this many slow waits in a launch one thread asks the other to leave
 
 
+def exchange_buffers() -> tuple:
+    """New (sync, pair_min, pair_unit) ndarrays for a two-thread kernel's launches: the counters
+    and the two slots per thread of :func:`publish`."""
+    return (ti.ndarray(ti.i32, shape=(SYNC_SIZE,)), ti.ndarray(ti.f32, shape=(4,)),
+            ti.ndarray(ti.i32, shape=(4,)))
+
+
+@ti.func
+def reset_counters(sync: ti.template()):
+    """A kernel's first task, on one thread: zero the counters of this launch (called at the
+    kernel's top level, before the loop whose iterations claim the roles)."""
+    ti.loop_config(serialize=True)
+    for k in range(SYNC_SIZE):
+        sync[k] = 0
+
+
 @ti.func
 def claim_role(sync: ti.template(), wait_spins: ti.i32):
     """(role, alone) for this loop iteration: role 0 or 1 works, >= 2 returns.
