@@ -168,19 +168,24 @@ class GCALNetwork:
                 "inh_strength": -p.inh_strength, "aff_rate": self.aff_rate, "beta": p.beta,
                 "lam": p.lam if p.homeostasis else 0.0, "mu": p.mu}
 
-    def train(self, images: np.ndarray, two_core: bool | None = None) -> None:
-        """One GCAL iteration per retina image (n, R, R): settle, then learn.  ``two_core``: run
-        V1 as one launch on two threads (:mod:`cortexsim.kernels.gcal_two_core`; default: on the
-        CPU) or as one compute graph per iteration; the results are the same."""
-        if two_core is None:
-            two_core = self.on_cpu
+    def _blocks(self, images: np.ndarray):
+        """(first image, number of images, V1's arguments) per block of LGN_BLOCK images, the
+        block's LGN computed."""
         for start in range(0, images.shape[0], LGN_BLOCK):
             part = images[start:start + LGN_BLOCK]
-            args = self._v1_args(self.run_lgn(part))
+            yield start, part.shape[0], self._v1_args(self.run_lgn(part))
+
+    def train(self, images: np.ndarray, two_core: bool | None = None) -> None:
+        """One GCAL iteration per retina image (n, R, R): settle, then learn.  ``two_core``: run
+        V1 as one launch per block on two threads (:mod:`cortexsim.kernels.gcal_two_core`;
+        default: on the CPU) or as one compute graph per iteration; the two agree to float32
+        rounding."""
+        two_core = self.on_cpu if two_core is None else two_core
+        for _start, n, args in self._blocks(images):
             if two_core:
-                self.kernel.two_core().train(args, 0, part.shape[0])
+                self.kernel.two_core().train(args, 0, n)
             else:
-                for t in range(part.shape[0]):
+                for t in range(n):
                     self.kernel.present({**args, "t": t}, learn=True)
 
     def respond(self, images: np.ndarray, two_core: bool | None = None) -> np.ndarray:
@@ -188,19 +193,16 @@ class GCALNetwork:
         (``two_core`` as in :meth:`train`)."""
         import taichi as ti
 
-        if two_core is None:
-            two_core = self.on_cpu
-        n = self.geom.n_v1
-        out = np.empty((images.shape[0], n, n), np.float32)
-        for start in range(0, images.shape[0], LGN_BLOCK):
-            part = images[start:start + LGN_BLOCK]
-            args = self._v1_args(self.run_lgn(part))
+        two_core = self.on_cpu if two_core is None else two_core
+        side = self.geom.n_v1
+        out = np.empty((images.shape[0], side, side), np.float32)
+        for start, n, args in self._blocks(images):
             if two_core:
-                got = ti.ndarray(ti.f32, shape=(part.shape[0], n * n))
-                self.kernel.two_core().respond(args, 0, part.shape[0], got)
-                out[start:start + part.shape[0]] = got.to_numpy().reshape(-1, n, n)
+                got = ti.ndarray(ti.f32, shape=(n, side * side))
+                self.kernel.two_core().respond(args, 0, n, got)
+                out[start:start + n] = got.to_numpy().reshape(n, side, side)
             else:
-                for t in range(part.shape[0]):
+                for t in range(n):
                     self.kernel.present({**args, "t": t}, learn=False)
                     out[start + t] = self.v1_activity()
         return out
