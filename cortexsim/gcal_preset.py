@@ -2,10 +2,10 @@
 
 The fields are :class:`cortexsim.models.gcal.GCAL`'s parameters (Stevens, Law,
 Antolík & Bednar 2013), plus how the finished map is measured.  ``train.n_steps``
-is the number of iterations.  The LGN and afferent strengths default, as in
-the model, to 14 and 1.5 with gain control and 2.33 and 1.0 without (the L
-model); the validated preset holds the resolved numbers, so ``config.toml``
-in a run folder says what ran.
+is the number of iterations.  The LGN and afferent strengths and the initial
+threshold default to the paper's 14, 1.5 and 0.2 for every model, the L model
+included (Stevens et al. 2013, Methods; Topographica's models/stevens.jn13/gcal.ty),
+so ``config.toml`` in a run folder says what ran.
 """
 
 from __future__ import annotations
@@ -33,20 +33,23 @@ SCHEMA = {
                         describe="an integer in [0, 1000] (0: 2 per unit area of V1)"),
     "gain_control": Field(bool, True),
     "homeostasis": Field(bool, True),
-    "lgn_strength": Field(float, None, check=_in(0, 1e4), describe="in [0, 10000]"),
-    "aff_strength": Field(float, None, check=_in(0, 1e4), describe="in [0, 10000]"),
+    "lgn_strength": Field(float, 14.0, check=_in(0, 1e4), describe="in [0, 10000]"),
+    "aff_strength": Field(float, 1.5, check=_in(0, 1e4), describe="in [0, 10000]"),
     "exc_strength": Field(float, 1.7, check=_in(0, 1e4), describe="in [0, 10000]"),
     "inh_strength": Field(float, 1.4, check=_in(0, 1e4), describe="in [0, 10000] (the projection's |gamma_I|)"),
     "aff_lr": Field(float, 0.1, check=_in(0, 1e3), describe="in [0, 1000]"),
     "inh_lr": Field(float, 0.3, check=_in(0, 1e3), describe="in [0, 1000]"),
     "n_settle": Field(int, 16, check=lambda v: 1 <= v <= 1000, describe="an integer in [1, 1000]"),
-    "theta_init": Field(float, 0.15, check=_in(-1e3, 1e3), describe="in [-1000, 1000]"),
+    "theta_init": Field(float, 0.2, check=_in(-1e3, 1e3), describe="in [-1000, 1000]"),
     "smoothing": Field(float, 0.991, check=lambda x: 0 <= x < 1, describe="in [0, 1)"),
     "homeostatic_rate": Field(float, 0.01, check=_in(0, 1), describe="in [0, 1]"),
     "target_activity": Field(float, 0.024, check=non_negative, describe=">= 0"),
     # how the map is measured (cortexsim.analysis.gratings)
     "analysis_area": Field(float, 1.0, check=positive, describe="> 0 sheet units (at most gcal.area)",
                            doc="side of the central square analysed"),
+    "response": Field(str, "afferent", choices=("afferent", "settled"),
+                      doc="the response measured: V1's afferent response before settling, without the "
+                          "threshold (Stevens et al. 2013's maps), or its settled activity"),
     "grating_frequency": Field(float, 2.4, check=_in(0, 1e3, low_open=True), describe="in (0, 1000] cycles per unit"),
     "n_orientations": Field(int, 8, check=lambda v: 8 <= v <= 180, describe="an integer in [8, 180]"),
     # 16, not 4: a unit's peak over 4 phases falls 0-29 % short of its true peak, by an amount that
@@ -59,13 +62,8 @@ _PER_UNIT = 8
 
 
 def check_gcal(cfg: dict[str, Any]) -> None:
-    """Fill the [gcal] table's resolved strengths in place (a config.toml holds no empty value);
-    when the preset's model is GCAL, check the table's fields against each other and the memory."""
+    """When the preset's model is GCAL, check the [gcal] table's fields against each other and the memory."""
     g = cfg["gcal"]
-    if g["lgn_strength"] is None:
-        g["lgn_strength"] = 14.0 if g["gain_control"] else 2.33
-    if g["aff_strength"] is None:
-        g["aff_strength"] = 1.5 if g["gain_control"] else 1.0
     if cfg["experiment"]["model"] != "gcal":
         return
     n_v1 = round(g["area"] * g["v1_density"])

@@ -2,10 +2,12 @@
 the measured orientation map (sine gratings over the central analysis area), the metrics
 rows, the snapshots and the final map.png (the runner calls these for ``model = "gcal"``).
 
-GCAL's map is not in its weights: it is measured, as Stevens, Law, Antolík &
-Bednar (2013) measure it, from the settled responses to sine gratings
-(:mod:`cortexsim.analysis.gratings`), over the central ``analysis_area`` square
-so that the sheet's edges do not enter the statistics.
+GCAL's map is measured with sine gratings (:mod:`cortexsim.analysis.gratings`)
+over the central ``analysis_area`` square, so that the sheet's edges do not
+enter the statistics.  ``gcal.response`` says which response: "afferent" (the
+default), V1's afferent response before settling and without the threshold, as
+Stevens, Law, Antolík & Bednar (2013) measure the maps of their model comparison
+(their analysis code's measure_FF), or "settled", V1's settled activity.
 """
 
 from __future__ import annotations
@@ -47,10 +49,12 @@ def central_slice(model: GCAL, side: float) -> slice:
 
 
 def measure_map(model: GCAL, cfg: dict[str, Any]) -> OrientationMeasurement:
-    """Orientation preference and selectivity over the central analysis area (gratings at full contrast)."""
+    """Orientation preference and selectivity over the central analysis area (gratings at full
+    contrast), from the response ``gcal.response`` names."""
     g = cfg["gcal"]
     cut = central_slice(model, g["analysis_area"])
-    respond = image_responder(model.respond, model.retina_centres_, frequency=g["grating_frequency"])
+    response = model.afferent_response if g["response"] == "afferent" else model.respond
+    respond = image_responder(response, model.retina_centres_, frequency=g["grating_frequency"])
     return measure_orientation(lambda th, ph: respond(th, ph)[cut, cut], g["n_orientations"], g["n_phases"])
 
 

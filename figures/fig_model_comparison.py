@@ -12,11 +12,12 @@ GCAL (Stevens, Law, Antolík & Bednar 2013; ``scenes/gcal.toml``), several seeds
   ring-mean spectrum (:mod:`cortexsim.analysis.peak_fit_spacing`), again for all three;
 * selectivity, measured as experimentalists do, with sine gratings (vector average over
   8 orientations x 16 phases, :mod:`cortexsim.analysis.gratings`): GCAL's own run
-  measurement, the SOM's and elastic net's through :func:`~cortexsim.analysis.gratings.feature_responder`
+  measurement (of V1's afferent response, as Stevens et al. measure their maps), the SOM's and elastic net's through :func:`~cortexsim.analysis.gratings.feature_responder`
   (the median angle between that preference and the one read from the weights is recorded too);
 * stability, Stevens et al.'s SI = 1 - (4 / (n pi)) sum_i |F_i - O_i| (orientation differences
   folded into [0, pi/2]) of every snapshot's map against the final map: the SI of the last
-  snapshot and the first iteration from which SI stays above 0.9;
+  snapshot and the first iteration from which SI stays above 0.9, and the SI curves over the
+  run beside Stevens et al.'s published GCAL curve (their Fig. 9F);
 * for the two models with ocular dominance, Lambda_OD / Lambda_OR, the iso-orientation /
   OD-border crossing angles and the pinwheel-OD distance; linear zones for all three
   (the measures of ``figures/fig_som_vs_elastic_net.py``, whose functions this reuses).
@@ -42,6 +43,7 @@ import numpy as np
 from fig_som_vs_elastic_net import MEASURES as OD_MEASURES
 from fig_som_vs_elastic_net import summarise, train_runs
 
+from cortexsim.analysis.biology import STEVENS_2013_GCAL_SI
 from cortexsim.viz.figure_output import figure_name, figure_parser, save, work_dir
 
 NAME = figure_name(__file__)
@@ -63,7 +65,7 @@ ROWS: dict[str, str] = {
     "rho": "pinwheel density \u03c1 (per \u039b\u00b2)",
     "rho_peak_fit": "\u03c1, \u039b as Stevens et al. (fitted peak)",
     "lambda_or_px": "\u039b_OR (lattice units)",
-    "selectivity": "selectivity (gratings)",
+    "selectivity": "grating selectivity (GCAL: afferent)",
     "si_last_snapshot": "SI, last snapshot vs final",
     "stable_from_fraction": "SI stays > 0.9 from (fraction of run)",
     "od_or_ratio": "\u039b_OD / \u039b_OR",
@@ -71,9 +73,9 @@ ROWS: dict[str, str] = {
     "linear_zone_fraction": "linear-zone fraction",
     "pinwheel_od_ratio": "pinwheel-OD-border distance / chance",
 }
-#: macaque references (Obermayer & Blasdel 1993) per row, and where Stevens et al. put a stable map
+#: macaque references (Obermayer & Blasdel 1993) per row, and Stevens et al.'s GCAL at 19,000 iterations
 REFERENCE = {"rho": math.pi, "rho_peak_fit": math.pi, "od_or_ratio": 1.2, "crossing_mean_deg": 90.0, "linear_zone_fraction": 0.5,
-             "si_last_snapshot": STABLE_SI}
+             "si_last_snapshot": STEVENS_2013_GCAL_SI[19_000]}
 
 
 def gcal_train_runs(seeds: list[int], work: Path, overrides: dict[str, Any] | None = None) -> list[Path]:
@@ -275,6 +277,10 @@ def draw_sweep(ax, sweep: dict[str, Any]) -> None:
         ax.plot(c, rho, style, color=colours.get(model, "0.4"), label=f"{model}, {its:,} iterations")
         nomap = [p["contrast"] for p in pts if not p["map_formed"]]
         ax.plot(nomap, np.full(len(nomap), 0.3), "x", color=colours.get(model, "0.4"), ms=9, mew=2)
+    from cortexsim.analysis.biology import STEVENS_2013_L_RHO_15
+
+    ax.plot([15], [STEVENS_2013_L_RHO_15], "*", color="tab:red", mec="k", ms=13,
+            label="L at 15 %, Stevens et al. 2013 Fig. 3B")
     ax.axhline(math.pi, color="k", ls="--", lw=1)
     ax.axhspan(0.9 * math.pi, 1.1 * math.pi, color="k", alpha=0.07)
     ax.set_xscale("log")
@@ -286,6 +292,36 @@ def draw_sweep(ax, sweep: dict[str, Any]) -> None:
     ax.set_title("robustness to contrast (one seed per point; x: no map formed,\n"
                  "selectivity not above twice the initial random weights')", fontsize=9)
     ax.legend(fontsize=8)
+
+
+def draw_stability(ax, results: dict[str, dict]) -> None:
+    """SI of every snapshot against the final map over the run (mean +- sd over seeds, thin lines
+    the seeds), beside Stevens et al. (2013)'s published GCAL curve (their Fig. 9F)."""
+    from cortexsim.analysis.biology import STEVENS_2013_GCAL_SI
+
+    for model, res in results.items():
+        curves = [r["stability"] for r in res["runs"] if r.get("stability")]
+        if not curves:
+            continue
+        for r, c in zip(res["runs"], curves):
+            ax.plot([it / r["step"] for it, _ in c], [si for _, si in c], color=COLOURS[model], lw=0.5, alpha=0.5)
+        n = min(len(c) for c in curves)
+        x = np.array([it for it, _ in curves[0][:n]]) / res["runs"][0]["step"]
+        y = np.array([[si for _, si in c[:n]] for c in curves])
+        ax.plot(x, y.mean(0), color=COLOURS[model], lw=2, label=f"{TITLES[model]} (n={len(curves)})")
+        if len(curves) > 1:
+            ax.fill_between(x, y.mean(0) - y.std(0, ddof=1), y.mean(0) + y.std(0, ddof=1), color=COLOURS[model],
+                            alpha=0.2, lw=0)
+    it = np.array(list(STEVENS_2013_GCAL_SI))
+    ax.plot(it / 20_000, list(STEVENS_2013_GCAL_SI.values()), "k--", lw=1.5,
+            label="GCAL, Stevens et al. 2013 Fig. 9F\n(10 seeds, read off the figure)")
+    ax.axhline(STABLE_SI, color="0.5", lw=0.8, ls=":")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1.02)
+    ax.set_xlabel("fraction of the run (GCAL: of 20,000 iterations)", fontsize=9)
+    ax.set_ylabel("SI against the final map", fontsize=9)
+    ax.set_title("stability over development (each snapshot against the final map)", fontsize=9)
+    ax.legend(fontsize=8, loc="lower right")
 
 
 def _fmt(s: dict, digits: int = 2) -> str:
@@ -323,10 +359,10 @@ def draw(results: dict[str, dict], first_runs: dict[str, Path], sweep: dict[str,
     from cortexsim.viz import colour_circle, plot_orientation_ocularity
 
     models = list(results)
-    fig = plt.figure(figsize=(19, 12.5))
+    fig = plt.figure(figsize=(23, 12.5))
     outer = fig.add_gridspec(2, 1, height_ratios=[1, 1.0], hspace=0.2, left=0.04, right=0.99, top=0.91, bottom=0.06)
     grid = outer[0].subgridspec(1, 3, wspace=0.16)
-    low = outer[1].subgridspec(1, 3, width_ratios=[1, 1, 1.9] if sweep else [1, 0.001, 1.9], wspace=0.25)
+    low = outer[1].subgridspec(1, 4, width_ratios=[1, 1, 1, 1.9] if sweep else [1, 1, 0.001, 1.9], wspace=0.25)
     for col, model in enumerate(models):
         field, od, how = _first_map(model, first_runs[model])
         periodic = model != "gcal"
@@ -366,9 +402,10 @@ def draw(results: dict[str, dict], first_runs: dict[str, Path], sweep: dict[str,
     bar.set_title("pinwheel density (bars: mean \u00b1 sd over seeds; dots: seeds)", fontsize=9)
     bar.legend(fontsize=8, loc="upper right")
 
+    draw_stability(fig.add_subplot(low[0, 1]), results)
     if sweep:
-        draw_sweep(fig.add_subplot(low[0, 1]), sweep)
-    table_ax = fig.add_subplot(low[0, 2])
+        draw_sweep(fig.add_subplot(low[0, 2]), sweep)
+    table_ax = fig.add_subplot(low[0, 3])
     table_ax.axis("off")
     digits = {"selectivity": 3, "si_last_snapshot": 3}
     rows = [[label] + [_fmt(results[m]["summary"][k], digits.get(k, 2)) for m in models]
@@ -377,12 +414,12 @@ def draw(results: dict[str, dict], first_runs: dict[str, Path], sweep: dict[str,
     rows.append(["run time per seed (s)"] + [f"{np.mean([r['elapsed_s'] or np.nan for r in results[m]['runs']]):.0f}"
                                              for m in models] + ["-"])
     tab = table_ax.table(cellText=rows, colLabels=["mean \u00b1 sd over seeds"] + [TITLES[m] for m in models]
-                         + ["biology"], loc="center", cellLoc="center", colWidths=[0.37, 0.17, 0.17, 0.17, 0.1])
+                         + ["reference"], loc="center", cellLoc="center", colWidths=[0.37, 0.17, 0.17, 0.17, 0.1])
     tab.auto_set_font_size(False)
     tab.set_fontsize(9)
     tab.scale(1.0, 1.75)
-    table_ax.set_title("map measures; biology: \u03c1 Kaschube et al. 2010, OD and zones macaque (Obermayer &\n"
-                       "Blasdel 1993), SI 0.9 Stevens et al. 2013's 'stable'", fontsize=9)
+    table_ax.set_title("map measures; reference: \u03c1 Kaschube et al. 2010, OD and zones macaque (Obermayer &\n"
+                       "Blasdel 1993), SI Stevens et al. 2013's GCAL at 19,000 of 20,000 iterations (Fig. 9F)", fontsize=9)
     fig.suptitle("Models of V1 maps side by side (cf. Erwin, Obermayer & Schulten 1995): SOM, elastic net, "
                  "GCAL (Stevens, Law, Antol\u00edk & Bednar 2013)", fontsize=12)
     return fig

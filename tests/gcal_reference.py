@@ -75,14 +75,14 @@ def iteration_reference(geom, p, image, dog, gcw, state: dict, learn: bool = Tru
     w_new = w_aff + rate * act[..., None, None] * np.stack([pre_on, pre_off], axis=2)
     w_new /= w_new.sum(axis=(2, 3), keepdims=True)
     st["w_aff"] = w_new.reshape(n * n, 2, -1)
-    # inhibitory fields: rate over the number of connections inside the sheet
+    # inhibitory fields: rate over the size of the field template (cut fields too, as Topographica)
     pad = int(np.abs(i.dy).max())
     ap = np.pad(act, pad)
     idx = np.arange(n) + pad
     pre = np.stack([ap[np.ix_(idx + i.dy[q], idx + i.dx[q])] for q in range(i.size)], -1).reshape(n * n, -1)
     inside = np.stack([np.pad(np.ones((n, n)), pad)[np.ix_(idx + i.dy[q], idx + i.dx[q])]
                        for q in range(i.size)], -1).reshape(n * n, -1)
-    rate_i = p.inh_lr / inside.sum(axis=1)
+    rate_i = np.full(inside.shape[0], p.inh_lr / inside.shape[1])   # over the field template's size
     w_i = st["w_inh"] + (rate_i * act.ravel())[:, None] * pre * inside
     active = act.ravel() > 0
     w_i[active] /= w_i[active].sum(axis=1, keepdims=True)

@@ -103,6 +103,27 @@ def test_settling_without_lateral_connections_is_the_afferent_response(cpu):
     np.testing.assert_allclose(got, expected, rtol=1e-4, atol=1e-6)
 
 
+def test_afferent_response_is_the_linear_afferent_sum(arch):
+    # Stevens et al.'s map measurement: gamma_A sum w eta_LGN for every image of a block, with the
+    # lateral connections and the threshold present but not applied
+    geom = make_geometry(**TINY)
+    p = GCALParams(theta_init=0.3)
+    net = GCALNetwork(geom, p)
+    net.initialize(np.random.default_rng(3))
+    imgs = _images(geom, 3, 9)
+    st = net.get_arrays()
+    rows, a = geom.v1_to_lgn, geom.aff_field
+    got = net.afferent_response(imgs)
+    for t, img in enumerate(imgs):
+        on, off = net.lgn_activity(img)
+        pre = np.stack([np.stack([src[np.ix_(rows + a.dy[q], rows + a.dx[q])] for q in range(a.size)], -1)
+                        for src in (on, off)], axis=2).reshape(-1, 2, a.size)
+        expected = p.aff_strength * (st["w_aff"] * pre).sum(axis=(1, 2))
+        assert (expected < 0.3).any() and expected.max() > 0   # some units below the threshold
+        np.testing.assert_allclose(got[t].ravel(), expected, rtol=1e-4, atol=1e-6)
+    assert not np.allclose(got[0], got[1])
+
+
 def test_homeostatic_threshold_moves_toward_target(cpu):
     geom = make_geometry(**TINY)
     mu = 0.024
@@ -128,7 +149,7 @@ def test_fixed_threshold_without_homeostasis(cpu):
                                        aff_strength=1.0))
     net.initialize(np.random.default_rng(0))
     net.train(_images(geom, 10, 1))
-    np.testing.assert_array_equal(net.theta.to_numpy(), np.float32(0.15))
+    np.testing.assert_array_equal(net.theta.to_numpy(), np.float32(net.params.theta_init))
 
 
 

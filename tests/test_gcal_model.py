@@ -56,9 +56,10 @@ def test_fit_on_given_images_and_respond(cpu):
 
 
 def test_l_model_defaults_and_fixed_threshold(cpu):
+    # the paper's L model: the same gamma_O, gamma_A and threshold as GCAL, held fixed
     m = GCAL(gain_control=False, homeostasis=False, random_state=0, **SMALL).fit()
-    assert m.params_.lgn_strength == pytest.approx(2.33) and m.params_.aff_strength == pytest.approx(1.0)
-    np.testing.assert_array_equal(m.threshold_, np.float32(0.15))
+    assert m.params_.lgn_strength == 14.0 and m.params_.aff_strength == 1.5
+    np.testing.assert_array_equal(m.threshold_, np.float32(0.2))
     g = GCAL(**SMALL).initialize()
     assert g.params_.lgn_strength == 14.0 and g.params_.aff_strength == 1.5
 
@@ -99,7 +100,21 @@ def test_training_images_are_the_rotated_gaussians():
         for cx, cy, th in pats:
             u = (x - cx) * np.cos(th) + (y - cy) * np.sin(th)
             v = -(x - cx) * np.sin(th) + (y - cy) * np.cos(th)
-            want[i] += np.exp(-u ** 2 / (2 * sx ** 2) - v ** 2 / (2 * sy ** 2))
+            want[i] = np.maximum(want[i], np.exp(-u ** 2 / (2 * sx ** 2) - v ** 2 / (2 * sy ** 2)))
     want *= 0.7
     assert got.dtype == np.float32 and want.max() > 0.5
     np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-6)
+
+
+def test_crossing_patterns_are_combined_by_their_maximum():
+    # the paper's model (imagen's Composite) takes the brighter pattern where two overlap: two
+    # crossed Gaussians at one centre give the contrast there, not twice it
+    from cortexsim.features.gcal_stimuli import ElongatedGaussians
+
+    src = ElongatedGaussians(contrast=0.5)
+    centres = np.linspace(-0.5, 0.5, 41)                         # centres[20] == 0
+    img = src.render(np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, np.pi / 2]]]), centres)[0]
+    one = src.render(np.array([[[0.0, 0.0, 0.0], [5.0, 5.0, 0.0]]]), centres)[0]   # the second far away
+    assert img[20, 20] == pytest.approx(0.5, rel=1e-6) and img.max() <= np.float32(0.5)
+    # along the first pattern's long axis (y = 0) the second adds nothing once it has faded
+    np.testing.assert_allclose(img[20, 30:], one[20, 30:], atol=1e-7)

@@ -29,6 +29,20 @@ import math
 KASCHUBE_2010_RHO: dict[str, tuple[float, float]] = {
     "ferret": (3.12, 0.32), "tree shrew": (3.13, 0.18), "galago": (3.11, 0.26)}
 
+#: Stevens, Law, Antolík & Bednar (2013) Fig. 9F: GCAL trained on elongated Gaussians at 100 %
+#: contrast, the stability index of the map at each 1000 iterations against the final map
+#: (iteration 20,000), mean of ten seeds.  Read off the figure (the authors' rendering in
+#: Topographica's models/stevens.jn13/jn13_figures/templates/snapshots/fig09.png, one pixel
+#: = 0.015 SI); panel E (25 %) gives the same curve within 0.03.  Iteration -> SI.
+STEVENS_2013_GCAL_SI: dict[int, float] = dict(zip(range(1000, 20000, 1000), (
+    0.26, 0.46, 0.55, 0.62, 0.65, 0.69, 0.71, 0.74, 0.76, 0.78,
+    0.79, 0.81, 0.82, 0.84, 0.85, 0.87, 0.88, 0.90, 0.93)))
+
+#: Stevens et al. (2013): the pinwheel density of the L model's map at 15 % contrast (their Fig. 3B,
+#: 5.917; Fig. 3D plots 33 such runs), and the contrast at and below which L forms no map (Fig. 6D).
+STEVENS_2013_L_RHO_15 = 5.917
+STEVENS_2013_L_NO_MAP_CONTRAST = 10.0
+
 #: measure key -> (reference value or None, how to read it, source)
 REFERENCES: dict[str, tuple[float | None, str, str]] = {
     "pinwheel_density_per_hypercolumn": (

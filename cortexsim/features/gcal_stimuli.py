@@ -1,14 +1,17 @@
 """GCAL's training images: elongated Gaussians at random positions and orientations
 (Stevens, Law, Antolík & Bednar 2013, Methods; Topographica's imagen.Gaussian).
 
-Each image is the sum of ``n_patterns`` Gaussians
+Each image is the brightest of ``n_patterns`` Gaussians at each point,
 
-    Psi(x, y) = c sum_k exp(-u_k^2 / 2 sigma_x^2 - v_k^2 / 2 sigma_y^2),
+    Psi(x, y) = c max_k exp(-u_k^2 / 2 sigma_x^2 - v_k^2 / 2 sigma_y^2),
     sigma_y = size / 2,  sigma_x = aspect_ratio * sigma_y,
 
 with (u_k, v_k) the position relative to the k-th centre rotated by its
 orientation, centres uniform in [-b, b]^2, orientations uniform in [0, pi),
-and c the contrast (Topographica's scale = contrast / 100).
+and c the contrast (Topographica's scale = contrast / 100).  The maximum, not the
+sum, is how the paper's model combines them (models/stevens.jn13/gcal.ty composes
+the Gaussians with imagen's Composite, whose operator is numpy.maximum), so
+where two patterns cross no point is brighter than c.
 """
 
 from __future__ import annotations
@@ -64,5 +67,5 @@ class ElongatedGaussians:
             c = (si ** 2 * ix + co ** 2 * iy).astype(f32)[:, None, None]
             dx = (centres[None, None, :] - cx[:, None, None]).astype(f32)   # (n, 1, R)
             dy = (centres[None, :, None] - cy[:, None, None]).astype(f32)   # (n, R, 1)
-            out += np.exp(-((a * dx ** 2 + c * dy ** 2) + (b * dy) * dx))
+            np.maximum(out, np.exp(-((a * dx ** 2 + c * dy ** 2) + (b * dy) * dx)), out=out)
         return (np.float32(self.contrast) * out).astype(np.float32, copy=False)

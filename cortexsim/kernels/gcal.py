@@ -203,9 +203,8 @@ class GCALKernel:
             return (j // NV + pad) * NP + j % NV + pad
 
         @ti.func
-        def afferent_unit(j, t, on: T, off: T, on_cols: T, on_before: T, w_aff: T, aff_in: T, act: T,
-                          theta: T, aff_strength: ti.f32):
-            """Unit j's afferent input gamma_A sum w eta_LGN (image t) and its first settling state."""
+        def afferent_sum(j, t, on: T, off: T, on_cols: T, on_before: T, w_aff: T):
+            """sum_i w_ij eta_i over unit j's ON and OFF fields (image t)."""
             cr, cc = v2l[j // NV], v2l[j % NV]
             base = (t * NL + cr) * NL + cc  # the field's centre in the flat LGN arrays
             s = 0.0
@@ -221,8 +220,23 @@ class GCALKernel:
             else:
                 for p in range(Pa):
                     s += w_aff[j, 0, p] * on[base + alin[p]] + w_aff[j, 1, p] * off[base + alin[p]]
+            return s
+
+        @ti.func
+        def afferent_unit(j, t, on: T, off: T, on_cols: T, on_before: T, w_aff: T, aff_in: T, act: T,
+                          theta: T, aff_strength: ti.f32):
+            """Unit j's afferent input gamma_A sum w eta_LGN (image t) and its first settling state."""
+            s = afferent_sum(j, t, on, off, on_cols, on_before, w_aff)
             aff_in[j] = aff_strength * s
             act[padded(j)] = ti.max(aff_strength * s - theta[j], 0.0)
+
+        @ti.kernel
+        def afferent_block(n: ti.i32, on: nd1, off: nd1, on_cols: ni3, on_before: ni3, w_aff: nd3, out: nd2,
+                           aff_strength: ti.f32):
+            """out[t, j] = gamma_A sum_i w_ij eta_i for images 0 .. n-1: V1's afferent response alone,
+            before any settling and without the threshold (how Stevens et al. measure their maps)."""
+            for t, j in ti.ndrange(n, N):
+                out[t, j] = aff_strength * afferent_sum(j, t, on, off, on_cols, on_before, w_aff)
 
         # The sparse settling step skips the work that cannot matter, not the zero terms.  A unit
         # whose excitatory field holds no active unit has an excitatory sum of exactly 0 (every
@@ -338,6 +352,7 @@ class GCALKernel:
                 learn_unit(j, t, on, off, act, w_aff, w_inh, theta, avg, inh_rate, aff_rate, beta, lam, mu)
 
         self.lgn_block = lgn_block
+        self.afferent_block = afferent_block
         self.unit = SimpleNamespace(afferent=afferent_unit, settle=settle_unit, learn=learn_unit, row_spans=row_spans,
                                     padded=padded)
         self._stages = (afferent, settle, learn)

@@ -5,8 +5,10 @@ learned afferent and lateral inhibitory connections, fixed lateral
 excitation and a homeostatic threshold; the equations are in
 :mod:`cortexsim.kernels.gcal`, the sheets in :mod:`cortexsim.kernels.gcal_geometry`.
 The L model of the same paper (no gain control, fixed threshold) is
-``GCAL(gain_control=False, homeostasis=False)``; its LGN and V1 afferent
-strengths then default to Topographica's 2.33 and 1.0.
+``GCAL(gain_control=False, homeostasis=False)``: as in the paper, every model
+has gamma_O = 14 and gamma_A = 1.5 and starts from theta = 0.2 (Methods, and its
+model file models/stevens.jn13/gcal.ty in Topographica); without gain control the
+LGN's divisor is k = 1.
 """
 
 from __future__ import annotations
@@ -52,12 +54,12 @@ class GCAL(Persistent, BaseEstimator):
     contrast : the training patterns' contrast in percent (Topographica's scale = contrast / 100).
     n_patterns : Gaussians per image; None: 2 per unit area of V1, as Topographica.
     gain_control, homeostasis : GCAL's mechanisms; both False is the L model.
-    lgn_strength, aff_strength : gamma_O and gamma_A; None: 14 and 1.5 with gain control, else 2.33 and 1.0.
+    lgn_strength, aff_strength : gamma_O and gamma_A (14, 1.5, for every model as in the paper).
     exc_strength, inh_strength : gamma_E and |gamma_I| (1.7, 1.4).
     aff_lr, inh_lr : learning rates of the afferent and lateral inhibitory projections (0.1, 0.3),
         divided by the number of connections of each field.
     n_settle : settling steps per iteration (16).
-    theta_init, smoothing, homeostatic_rate, target_activity : theta(0) 0.15, beta 0.991, lambda 0.01, mu 0.024.
+    theta_init, smoothing, homeostatic_rate, target_activity : theta(0) 0.2, beta 0.991, lambda 0.01, mu 0.024.
     random_state : seed (None: fresh entropy); arch : Taichi backend (None: the environment's).
 
     Attributes
@@ -76,9 +78,9 @@ class GCAL(Persistent, BaseEstimator):
     def __init__(self, area: float = 1.0, v1_density: float = 48.0, lgn_density: float = 24.0,
                  retina_density: float = 24.0, n_iterations: int = 20_000, contrast: float = 100.0,
                  n_patterns: int | None = None, gain_control: bool = True, homeostasis: bool = True,
-                 lgn_strength: float | None = None, aff_strength: float | None = None,
+                 lgn_strength: float = 14.0, aff_strength: float = 1.5,
                  exc_strength: float = 1.7, inh_strength: float = 1.4, aff_lr: float = 0.1, inh_lr: float = 0.3,
-                 n_settle: int = 16, theta_init: float = 0.15, smoothing: float = 0.991,
+                 n_settle: int = 16, theta_init: float = 0.2, smoothing: float = 0.991,
                  homeostatic_rate: float = 0.01, target_activity: float = 0.024,
                  random_state: int | None = None, arch: str | None = None):
         self.area = area
@@ -128,10 +130,8 @@ class GCAL(Persistent, BaseEstimator):
         contrast = check_number(self.contrast, "contrast", 0.0, 1000.0)
         n_patterns = None if self.n_patterns is None else check_int(self.n_patterns, "n_patterns", 1, 1000)
         gc = bool(self.gain_control)
-        lgn_s = (14.0 if gc else 2.33) if self.lgn_strength is None else \
-            check_number(self.lgn_strength, "lgn_strength", 0.0, 1e4)
-        aff_s = (1.5 if gc else 1.0) if self.aff_strength is None else \
-            check_number(self.aff_strength, "aff_strength", 0.0, 1e4)
+        lgn_s = check_number(self.lgn_strength, "lgn_strength", 0.0, 1e4)
+        aff_s = check_number(self.aff_strength, "aff_strength", 0.0, 1e4)
         params = GCALParams(
             lgn_strength=lgn_s, gain_control=gc, aff_strength=aff_s,
             exc_strength=check_number(self.exc_strength, "exc_strength", 0.0, 1e4),
@@ -253,6 +253,14 @@ class GCAL(Persistent, BaseEstimator):
         """Settled V1 activity (n, H, W) to retina images (n, R, R), without learning."""
         self._check_fitted()
         return self._network.respond(self._check_images(images))
+
+    def afferent_response(self, images: np.ndarray) -> np.ndarray:
+        """V1's afferent response gamma_A sum_i w_ij eta_i (n, H, W) to retina images (n, R, R): no
+        settling, no threshold.  Stevens et al. (2013) measure their maps from it (their
+        analysis code's measure_FF: the response before settling, output functions off), so
+        it reads the afferent weights; :meth:`respond` gives the settled activity."""
+        self._check_fitted()
+        return self._network.afferent_response(self._check_images(images))
 
     @property
     def retina_centres_(self) -> np.ndarray:

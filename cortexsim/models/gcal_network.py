@@ -43,7 +43,7 @@ class GCALParams:
     inh_lr: float = 0.3
     n_settle: int = 16
     homeostasis: bool = True
-    theta_init: float = 0.15
+    theta_init: float = 0.2
     beta: float = 0.991
     lam: float = 0.01
     mu: float = 0.024
@@ -106,10 +106,11 @@ class GCALNetwork:
         self.dog.from_numpy(dog)
         self.gcw = ti.ndarray(f32, shape=gcw.shape)
         self.gcw.from_numpy(gcw)
-        counts_i = lateral_inside(geom.n_v1, geom.inh_field).sum(axis=1)
-        # Topographica's per-connection rate: the projection's rate over the field's size
+        # Topographica's per-connection rate: the projection's rate over the size of its field's
+        # template (CFPLearningFn.constant_sum_connection_rate with proj.n_units), the same for a
+        # unit whose field the sheet's edge cuts (kept per unit: the kernels read an array)
         self.inh_rate = ti.ndarray(f32, shape=(N,))
-        self.inh_rate.from_numpy((params.inh_lr / counts_i).astype(np.float32))
+        self.inh_rate.from_numpy(np.full(N, params.inh_lr / geom.inh_field.size, np.float32))
         self.aff_rate = params.aff_lr / geom.aff_field.size
         self._retina = None
         self.on_cpu = ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64)
@@ -205,6 +206,20 @@ class GCALNetwork:
                 for t in range(n):
                     self.kernel.present({**args, "t": t}, learn=False)
                     out[start + t] = self.v1_activity()
+        return out
+
+    def afferent_response(self, images: np.ndarray) -> np.ndarray:
+        """V1's afferent response gamma_A sum_i w_ij eta_i (n, H, W) to each image: no settling, no
+        threshold (Stevens et al. 2013 measure their maps so; ``respond`` gives the settled one)."""
+        import taichi as ti
+
+        side = self.geom.n_v1
+        out = np.empty((images.shape[0], side, side), np.float32)
+        for start, n, args in self._blocks(images):
+            got = ti.ndarray(ti.f32, shape=(n, side * side))
+            self.kernel.afferent_block(n, args["on"], args["off"], args["on_cols"], args["on_before"],
+                                       self.w_aff, got, self.params.aff_strength)
+            out[start:start + n] = got.to_numpy().reshape(n, side, side)
         return out
 
     def v1_activity(self, act=None) -> np.ndarray:
