@@ -11,7 +11,7 @@
    by Lloyd iterations) vs k-means (random and k-means++ initialisation, and
    MiniBatchKMeans).
 
-    PYTHONPATH=. python benchmarks/bench_ng.py [--quick] [--schedules]
+    PYTHONPATH=. python benchmarks/bench_ng.py [--quick] [--dual] [--schedules]
 """
 
 from __future__ import annotations
@@ -65,18 +65,20 @@ def stream_of(model: NeuralGas, data: np.ndarray, n_steps: int) -> np.ndarray:
 
 
 def run_case(n_units: int, n_steps: int, data: np.ndarray, test: np.ndarray, numpy_steps: int,
-             kmeans: bool, rows: list, repeats: int = 3) -> None:
+             kmeans: bool, rows: list, repeats: int = 3, modes: tuple[str, ...] = ("auto",)) -> None:
     from sklearn.cluster import MiniBatchKMeans
 
-    kw = dict(n_units=n_units, n_steps=n_steps, random_state=0, init="samples")
-    warm = NeuralGas(**{**kw, "n_steps": 10}).fit(data)  # compile outside the timing
-    t_ti = float("inf")
-    for _ in range(repeats):  # best of `repeats`, as timeit does: the least disturbed run
-        t = time.perf_counter()
-        ng = NeuralGas(**kw).fit(data)
-        t_ti = min(t_ti, time.perf_counter() - t)
-    d_ti = distortion(ng.cluster_centers_, test)
-    rows.append((f"taichi NG ({ng.kernel_mode_})", n_units, n_steps, t_ti, t_ti / n_steps * 1e6, d_ti))
+    for mode in modes:
+        kw = dict(n_units=n_units, n_steps=n_steps, random_state=0, init="samples", kernel_mode=mode)
+        warm = NeuralGas(**{**kw, "n_steps": 10}).fit(data)  # compile outside the timing
+        t_ti = float("inf")
+        for _ in range(repeats):  # best of `repeats`, as timeit does: the least disturbed run
+            t = time.perf_counter()
+            ng = NeuralGas(**kw).fit(data)
+            t_ti = min(t_ti, time.perf_counter() - t)
+        d_ti = distortion(ng.cluster_centers_, test)
+        rows.append((f"taichi NG ({ng.kernel_mode_})", n_units, n_steps, t_ti, t_ti / n_steps * 1e6, d_ti))
+    kw.pop("kernel_mode")
 
     ref = NeuralGas(**kw)
     ref.initialize(__import__("cortexsim.features.base", fromlist=["ArraySource"]).ArraySource(data))
@@ -113,6 +115,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer steps (smoke run)")
     ap.add_argument("--repeats", type=int, default=3, help="time the best of this many runs (default 3)")
+    ap.add_argument("--dual", action="store_true",
+                    help="time the neural gas on two threads too (kernel_mode='dual'; the same result bit for bit)")
     ap.add_argument("--schedules", action="store_true",
                     help="also neural gas with other annealing schedules (+ Lloyd) on the 1993 data")
     args = ap.parse_args()
@@ -122,17 +126,22 @@ def main() -> None:
 
     data = clustered(200_000, 3, 15, seed=1)
     test = clustered(50_000, 3, 15, seed=1)[::-1].copy()
+    modes = ("serial", "dual") if args.dual else ("auto",)
     rows: list = []
-    run_case(1_000, steps, data, test, steps, True, rows, args.repeats)
+    run_case(1_000, steps, data, test, steps, True, rows, args.repeats, modes)
     print_rows("N = 1,000 units, 3-D clustered data", rows)
-    ti_row, np_row = rows[0], rows[1]
+    ti_row, np_row = rows[0], rows[len(modes)]
     print(f"speed-up over numpy: {np_row[3] / ti_row[3]:.1f}x; distortion ratio taichi/numpy "
           f"{ti_row[5] / np_row[5]:.4f}")
+    if args.dual:
+        print(f"two threads against one: {rows[0][3] / rows[1][3]:.2f}x")
 
     rows = []
-    run_case(100_000, steps, data, test, 1_000 if not args.quick else 200, False, rows, 1)
+    run_case(100_000, steps, data, test, 1_000 if not args.quick else 200, False, rows, 1, modes)
     print_rows("N = 100,000 units (numpy: time per step over a shorter run)", rows)
-    print(f"speed-up per step over numpy: {rows[1][4] / rows[0][4]:.1f}x")
+    print(f"speed-up per step over numpy: {rows[len(modes)][4] / rows[0][4]:.1f}x")
+    if args.dual:
+        print(f"two threads against one: {rows[0][3] / rows[1][3]:.2f}x")
 
     from sklearn.cluster import KMeans, MiniBatchKMeans
 

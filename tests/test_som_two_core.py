@@ -106,8 +106,8 @@ def test_model_dual_mode_equals_serial(cpu):
 @pytest.mark.parametrize("make", [
     lambda c: c.SOM(shape=(8, 8), lattice="hexagonal", kernel_mode="dual", n_steps=10, arch="cpu"),
     lambda c: c.SOM(shape=(8, 8), algorithm="batch", kernel_mode="dual", arch="cpu"),
-    lambda c: c.NeuralGas(n_units=16, kernel_mode="dual", n_steps=10, arch="cpu"),
-], ids=["hexagonal", "batch", "neural-gas"])
+    lambda c: c.TopologyRepresentingNetwork(n_units=16, kernel_mode="dual", n_steps=10, arch="cpu"),
+], ids=["hexagonal", "batch", "trn"])
 def test_dual_mode_elsewhere_is_a_config_error(cpu, make):
     import cortexsim
 

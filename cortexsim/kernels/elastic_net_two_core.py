@@ -25,8 +25,8 @@ import taichi as ti
 
 from .blocks import make_blocks
 from .elastic_net import make_new_weight
-from .two_core import (MAX_SLOW, SLOTS, SLOW_SPINS, WAIT_SPINS, claim_role, exchange_buffers, launch_report,
-                       leave_if_asked, other_pair, publish, reset_counters)
+from .two_core import (MAX_SLOW, SLOTS, SLOW_SPINS, WAIT_SPINS, claim_role, exchange_buffers, half_bounds,
+                       launch_report, leave_if_asked, other_pair, publish, reset_counters)
 
 
 class TwoCoreElasticNetKernel:
@@ -42,17 +42,8 @@ class TwoCoreElasticNetKernel:
         split = (H // 2) * W  # first unit of thread 1
 
         @ti.func
-        def units_of(half: ti.i32):
-            lo = 0
-            hi = split
-            if half == 1:
-                lo = split
-                hi = N
-            return lo, hi
-
-        @ti.func
         def half_min(w: ti.template(), x: ti.template(), dist: ti.template(), t: ti.i32, half: ti.i32) -> ti.f32:
-            lo, hi = units_of(half)
+            lo, hi = half_bounds(split, N, half)
             v = ops.stimulus(x, t, D)
             m = ti.math.inf
             for j in range(lo, hi):
@@ -63,7 +54,7 @@ class TwoCoreElasticNetKernel:
 
         @ti.func
         def half_z(dist: ti.template(), half: ti.i32, d_min: ti.f32, inv: ti.f32) -> ti.f32:
-            lo, hi = units_of(half)
+            lo, hi = half_bounds(split, N, half)
             z = 0.0
             for j in range(lo, hi):
                 z += ti.exp((dist[j] - d_min) * inv)
@@ -73,13 +64,13 @@ class TwoCoreElasticNetKernel:
         def half_step(w: ti.template(), w_new: ti.template(), dist: ti.template(), x: ti.template(),
                       t: ti.i32, half: ti.i32, d_min: ti.f32, inv: ti.f32, z: ti.f32, alpha: ti.f32,
                       beta_k: ti.f32):
-            lo, hi = units_of(half)
+            lo, hi = half_bounds(split, N, half)
             for j in range(lo, hi):
                 new_weight(w, x, w_new, t, j, ti.exp((dist[j] - d_min) * inv) / z, alpha, beta_k)
 
         @ti.func
         def half_copy(w: ti.template(), w_new: ti.template(), half: ti.i32):
-            lo, hi = units_of(half)
+            lo, hi = half_bounds(split, N, half)
             for j in range(lo, hi):
                 for k in ti.static(range(D)):
                     w[j, k] = w_new[j, k]

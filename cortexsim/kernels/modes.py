@@ -27,7 +27,8 @@ def resolve_mode(mode: str, n_units: int, dual: bool = False) -> str:
     if mode == "dual":
         if not dual:
             raise ConfigError("kernel_mode", "'dual' (two CPU threads per map) exists for the online SOM's "
-                                             "default rule and the elastic net; use auto, serial or parallel")
+                                             "default rule, the elastic net and the neural gas without the "
+                                             "competitive Hebbian rule; use auto, serial or parallel")
         if is_gpu(current_arch()):
             raise ConfigError("kernel_mode", "'dual' runs two CPU threads; on a GPU use auto or parallel")
     if mode != "auto":

@@ -41,6 +41,7 @@ import taichi as ti
 from .batch_neural_gas import batch_neural_gas_epoch
 from .blocks import make_blocks
 from .chl_graph import NO_OVERFLOW, dense_age_edge, dense_connect, slots_step
+from .neural_gas_two_core import runs_of
 from .select import METHODS, make_block_selection, make_k_nearest, max_ranks, ranks_needed
 
 __all__ = ["NeuralGasKernel", "make_neural_gas_kernel", "ranks_needed", "max_ranks",
@@ -66,6 +67,11 @@ class NeuralGasKernel:
         self.n_blocks = (N + block_size - 1) // block_size
         self._block_size = block_size
         self._kernels = {}
+        self._two_core = None
+        if mode == "dual":  # two threads where they rank by insertion, the serial kernel elsewhere
+            from .neural_gas_two_core import TwoCoreNeuralGasKernel
+
+            self._two_core = TwoCoreNeuralGasKernel(N, D, periods, k_max)
 
     def _build(self, storage: str):
         """(serial, parallel) kernels; ``storage``: "none", "dense" or "adjacency"."""
@@ -177,7 +183,7 @@ class NeuralGasKernel:
     def _scratch(self):
         # Allocated per call, never cached: a re-initialised Taichi (another arch)
         # invalidates ndarrays, while this cached object outlives it.
-        if self.mode == "serial":  # the rows of select.make_k_nearest
+        if self.mode in ("serial", "dual"):  # the rows of select.make_k_nearest
             return (ti.ndarray(ti.f32, shape=(2, self.n_units)),
                     ti.ndarray(ti.i32, shape=(3, self.n_units + 1)))
         rows = self.n_blocks + 1  # the rows of select.make_block_selection
@@ -207,6 +213,15 @@ class NeuralGasKernel:
             self._kernels[storage] = self._build(storage)
         serial, parallel = self._kernels[storage]
         cand_dist, cand_unit = self._scratch()
+        if self.mode == "dual":
+            runs = runs_of(self._two_core.dual_steps(k_and_winners.to_numpy()[t0:t1, 0]))
+            for a, b, two in runs:
+                if two:
+                    self._two_core.train(w, x, schedule, k_and_winners, t0 + a, t0 + b)
+                else:
+                    serial(w, x, schedule, k_and_winners, nbr, age, deg, status, cand_dist, cand_unit,
+                           t0 + a, t0 + b)
+            return
         while t0 < t1:
             if storage == "adjacency":
                 nbr, age, deg, status = graph.nbr, graph.age, graph.deg, graph.status
@@ -236,8 +251,10 @@ def make_neural_gas_kernel(n_units: int, dim: int, periods: tuple, mode: str, k_
         raise ValueError("n_units and dim must be >= 1")
     if not 1 <= k_max <= n_units:
         raise ValueError(f"k_max must be in [1, n_units], got {k_max}")
-    if mode not in ("serial", "parallel"):
-        raise ValueError(f"mode must be serial or parallel, got {mode!r}")
+    if mode not in ("serial", "parallel", "dual"):
+        raise ValueError(f"mode must be serial, parallel or dual, got {mode!r}")
+    if mode == "dual" and chl:
+        raise ValueError("the dual (two-thread) neural gas has no competitive Hebbian rule; run a TRN serial")
     block_size = max(64, 4 * k_max)
     return NeuralGasKernel(n_units, dim, tuple(periods), mode, k_max, chl, block_size,
                            select=select)

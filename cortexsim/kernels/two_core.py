@@ -31,7 +31,8 @@ busy machine costs a few milliseconds per launch, not a stall per step.
 This module holds the pieces every two-thread kernel uses (the claim, the
 exchange, the hand-over, the launch report; the ranged 8-lane arg-min is
 :func:`cortexsim.kernels.blocks.make_nearest_in_range`); the kernels are
-:mod:`.som_two_core` and :mod:`.elastic_net_two_core`.  Measurements:
+:mod:`.som_two_core`, :mod:`.elastic_net_two_core`, :mod:`.neural_gas_two_core`
+and :mod:`.gcal_two_core`.  Measurements:
 docs/architecture.md, "Two cores on one map".
 """
 
@@ -149,6 +150,17 @@ def leave_if_asked(sync: ti.template(), role: ti.i32, k: ti.i32) -> ti.i32:
             ti.atomic_add(sync[LEFT], k + 2)
             leave = 1
     return leave
+
+
+@ti.func
+def half_bounds(split: ti.template(), n: ti.template(), half: ti.i32):
+    """(lo, hi) of the units [0, split) of half 0 or [split, n) of half 1."""
+    lo = 0
+    hi = split
+    if half == 1:
+        lo = split
+        hi = n
+    return lo, hi
 
 
 @ti.func

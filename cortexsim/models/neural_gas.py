@@ -122,7 +122,8 @@ class NeuralGas(ClusterMixin, OnlineModel):
     def _allocate(self) -> None:
         import taichi as ti
 
-        self._mode = self.kernel_mode_ = resolve_mode(self.kernel_mode, self.n_units)  # kernel_mode_: the mode "auto" chose
+        # kernel_mode_: the mode "auto" chose; "dual" (two threads, exact) for the neural gas without CHL
+        self._mode = self.kernel_mode_ = resolve_mode(self.kernel_mode, self.n_units, dual=not self._chl)
         lam_max = max(self.lam_schedule_.initial, self.lam_schedule_.final)
         self._k_max = max_ranks(lam_max, self.tol, self.n_units)
         self._w = ti.ndarray(ti.f32, shape=(self.n_units, self.n_features_in_))
