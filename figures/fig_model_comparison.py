@@ -51,7 +51,7 @@ TITLES = {"som": "SOM", "elastic_net": "elastic net", "gcal": "GCAL"}
 COLOURS = {"som": "tab:blue", "elastic_net": "tab:orange", "gcal": "tab:green"}
 GCAL_PRESET = "gcal"
 QUICK_STEPS = 3_000        # --quick: SOM and elastic net steps (one seed each)
-QUICK_GCAL = {"train.n_steps": 200, "gcal.v1_density": 24.0, "output.snapshot_every": 100,
+QUICK_GCAL = {"train.n_steps": 200, "gcal.area": 1.0, "gcal.v1_density": 24.0, "output.snapshot_every": 100,
               "output.checkpoint_every": 100, "output.metrics_every": 100}
 #: the SOM's and elastic net's grating protocol (feature_responder): a receptive field of this many
 #: lattice units in (x, y) and in feature space, gratings of 4 cycles across the sheet

@@ -44,7 +44,7 @@ def write_gcal_folder(run_dir: Path, shifts: dict[int, float], n_steps: int = 40
     preference shifted by ``shifts[t]`` (radians, mod pi); returns the final (preference, selectivity)."""
     cfg = copy.deepcopy(load_preset(SCENES / "gcal.toml"))
     cfg["train"]["n_steps"] = n_steps
-    cfg["gcal"]["v1_density"] = density
+    cfg["gcal"].update(area=1.0, v1_density=density)   # the maps below: shape = area x density
     cfg = validate_preset(cfg)
     meta = _write_common(run_dir, cfg, n_steps)
     pref, sel = gcal_map(shape)

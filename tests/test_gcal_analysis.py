@@ -127,7 +127,7 @@ def test_a_real_tiny_gcal_run_is_analysed_and_filmed(cpu, tmp_path, capsys):
     from run_folders import SCENES
 
     cfg = load_preset(SCENES / "gcal.toml")
-    cfg["gcal"].update(v1_density=10.0, lgn_density=12.0, retina_density=12.0)
+    cfg["gcal"].update(area=1.0, v1_density=10.0, lgn_density=12.0, retina_density=12.0)
     cfg["train"]["n_steps"] = 16
     cfg["output"].update(checkpoint_every=8, snapshot_every=8, metrics_every=16)
     run = start_run(validate_preset(cfg), tmp_path / "run", progress=False)

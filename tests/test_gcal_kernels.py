@@ -49,8 +49,7 @@ def test_uniform_retina_gives_no_lgn_response(cpu, gain_control):
 @pytest.mark.parametrize("gain_control", [True, pytest.param(False, marks=pytest.mark.slow)])
 def test_one_iteration_matches_numpy_reference(arch, gain_control):
     geom = make_geometry(**TINY)
-    p = GCALParams(gain_control=gain_control, lgn_strength=14.0 if gain_control else 2.33,
-                   aff_strength=1.5 if gain_control else 1.0)
+    p = GCALParams(gain_control=gain_control)  # the paper's strengths, the L model's too
     net = GCALNetwork(geom, p)
     net.initialize(np.random.default_rng(5))
     before = net.get_arrays()

@@ -20,7 +20,7 @@ SCENES = Path(__file__).resolve().parents[1] / "scenes"
 def _tiny() -> dict:
     cfg = load_preset(SCENES / "gcal.toml")
     # 4 grating phases (the presets' 16 cost 4x the measurement; the protocol does not matter here)
-    cfg["gcal"].update(v1_density=10.0, lgn_density=12.0, retina_density=12.0, n_phases=4)
+    cfg["gcal"].update(area=1.0, v1_density=10.0, lgn_density=12.0, retina_density=12.0, n_phases=4)
     cfg["train"]["n_steps"] = 16
     cfg["output"].update(checkpoint_every=8, snapshot_every=8, metrics_every=16)
     return validate_preset(cfg)
