@@ -12,25 +12,13 @@ import pytest
 
 from cortexsim.errors import ConfigError
 from cortexsim.kernels.two_core import MAX_SLOW, SLOW_SPINS, WAIT_SPINS
+from device_arrays import device_array
 
 pytestmark = pytest.mark.xdist_group('ng_two_core')
 
 ti = pytest.importorskip("taichi")
 
 
-@pytest.fixture(scope="module")
-def cpu():
-    import cortexsim.backend as backend
-
-    backend.init("cpu")
-
-
-def _nd(a, dtype=None):
-    import taichi as ti
-
-    z = ti.ndarray(dtype or ti.f32, shape=a.shape)
-    z.from_numpy(a)
-    return z
 
 
 def _problem(n_units, dim, steps, seed, periods, tol=1e-4):
@@ -54,7 +42,7 @@ def _problem(n_units, dim, steps, seed, periods, tol=1e-4):
 
 
 def _run(kernel, w0, x, schedule, kw, chunks):
-    w, xs, sch, k = _nd(w0), _nd(x), _nd(schedule), _nd(kw, ti.i32)
+    w, xs, sch, k = device_array(w0), device_array(x), device_array(schedule), device_array(kw, ti.i32)
     for t0, t1 in chunks:
         kernel.train(w, xs, sch, k, None, t0, t1)
     return w.to_numpy(), k.to_numpy()

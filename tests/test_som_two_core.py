@@ -11,6 +11,7 @@ import pytest
 
 from cortexsim.errors import ConfigError
 from cortexsim.kernels.two_core import MAX_SLOW, SLOW_SPINS, WAIT_SPINS
+from device_arrays import device_array
 
 # its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
 pytestmark = pytest.mark.xdist_group('som_two_core')
@@ -18,27 +19,14 @@ pytestmark = pytest.mark.xdist_group('som_two_core')
 ti = pytest.importorskip("taichi")
 
 
-@pytest.fixture(scope="module")
-def cpu():
-    import cortexsim.backend as backend
-
-    backend.init("cpu")
-
-
-def _nd(a, dtype=None):
-    import taichi as ti
-
-    z = ti.ndarray(dtype or ti.f32, shape=a.shape)
-    z.from_numpy(a)
-    return z
 
 
 def _run(kernel, w0, x, sigma, eps, chunks):
     import taichi as ti
 
-    w = _nd(w0)
+    w = device_array(w0)
     win = ti.ndarray(ti.i32, shape=(x.shape[0],))
-    xs, ss, es = _nd(x), _nd(sigma), _nd(eps)
+    xs, ss, es = device_array(x), device_array(sigma), device_array(eps)
     for t0, t1 in chunks:
         kernel.train(w, xs, ss, es, win, t0, t1)
     return w.to_numpy(), win.to_numpy()

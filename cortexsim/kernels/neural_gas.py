@@ -41,7 +41,7 @@ import taichi as ti
 from .batch_neural_gas import batch_neural_gas_epoch
 from .blocks import make_blocks
 from .chl_graph import NO_OVERFLOW, dense_age_edge, dense_connect, slots_step
-from .neural_gas_two_core import runs_of
+from .neural_gas_two_core import TwoCoreNeuralGasKernel, runs_of
 from .select import METHODS, make_block_selection, make_k_nearest, max_ranks, ranks_needed
 
 __all__ = ["NeuralGasKernel", "make_neural_gas_kernel", "ranks_needed", "max_ranks",
@@ -69,8 +69,6 @@ class NeuralGasKernel:
         self._kernels = {}
         self._two_core = None
         if mode == "dual":  # two threads where they rank by insertion, the serial kernel elsewhere
-            from .neural_gas_two_core import TwoCoreNeuralGasKernel
-
             self._two_core = TwoCoreNeuralGasKernel(N, D, periods, k_max)
 
     def _build(self, storage: str):
