@@ -7,6 +7,7 @@ decay exponentially (eqs. [8], [10]) from sigma_i = max(H, W)/8 to 1 and from
     python benchmarks/bench_som.py                 # both sizes, all implementations
     python benchmarks/bench_som.py --quick         # fewer steps, for a smoke test
     python benchmarks/bench_som.py --archs cpu,cuda
+    python benchmarks/bench_som.py --repeat 5 --impls cortexsim:cpu,numbasom   # medians, interleaved
 
 Each measurement runs in its own subprocess, so the peak resident memory it
 reports (minus an idle baseline process that imported the same libraries) is
@@ -18,6 +19,9 @@ over a tenth of them); its rate is sample presentations per second.
 numbasom (numba, one thread) has its own fixed schedule (it cannot take the
 one above) and scans every unit in both the winner search and the update, so
 its rate hardly depends on the schedule; its data rows are drawn at random.
+``cortexsim:cpu:ordinary`` is the serial kernel with its search-ahead blocks
+switched off (every step a full winner search: the serial kernel before
+:mod:`cortexsim.kernels.som_candidates`; the same weights).
 ``cortexsim:cpu:dual`` is the two-thread exact online kernel
 (``kernel_mode="dual"``, :mod:`cortexsim.kernels.som_two_core`); the machine
 must have two cores free for it to pay.
@@ -81,9 +85,19 @@ def worker(impl: str, h: int, w: int, steps: int) -> dict:
 
         _, arch, mode = impl.split(":")
         backend.init(arch)
+        ordinary = mode == "ordinary"  # the serial kernel with its search-ahead blocks off
+        mode = "serial" if ordinary else mode
         som = cortexsim.SOM(shape=(h, w), sigma=(s_i, s_f), epsilon=(e_i, e_f), n_steps=steps,
                             topology="plane", random_state=0, arch=arch, kernel_mode=mode)
         som.partial_fit(x[:8])  # compile the kernels outside the timing
+        if ordinary:
+            from cortexsim.kernels.som import make_som_kernel
+
+            hits = make_som_kernel.cache_info().hits
+            kernel = make_som_kernel(h, w, 5, (0.0,) * 5, False, "serial", 4.0, n_match=None)
+            if make_som_kernel.cache_info().hits != hits + 1:
+                raise SystemExit("bench_som: could not reach the model's cached kernel for 'ordinary'")
+            kernel.recheck_share = 0.0
         som = cortexsim.SOM(shape=(h, w), sigma=(s_i, s_f), epsilon=(e_i, e_f), n_steps=steps,
                             topology="plane", random_state=0, arch=arch, kernel_mode=mode)
         t = time.perf_counter()
@@ -233,7 +247,14 @@ def main() -> None:
     ap.add_argument("--timeout", type=float, default=900.0)
     ap.add_argument("--batch", action="store_true", help="also measure the batch SOM against intrasom and somoclu")
     ap.add_argument("--batch-only", action="store_true", help="only the batch SOM table")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="rounds over all implementations, interleaved; the table gives each one's median "
+                         "and range (on a shared, noisy host single runs vary by 1.5x)")
+    ap.add_argument("--impls", default=None,
+                    help="comma-separated prefixes of the implementations to run (e.g. cortexsim,numbasom)")
     args = ap.parse_args()
+    if args.repeat < 1:
+        ap.error("--repeat must be >= 1")
     if args.worker:
         impl, h, w, steps = args.worker
         res = worker(impl, int(h), int(w), int(steps))
@@ -258,17 +279,28 @@ def main() -> None:
             steps, peer_steps = steps // 10, max(peer_steps // 10, 100)
         impls = [(f"cortexsim:{a}:auto", steps) for a in archs]
         if "cpu" in archs:
-            impls += [("cortexsim:cpu:dual", steps), ("cortexsim:cpu:parallel", steps // 4)]
+            impls += [("cortexsim:cpu:ordinary", steps), ("cortexsim:cpu:dual", steps),
+                      ("cortexsim:cpu:parallel", steps // 4)]
         numba_steps = NUMBASOM_STEPS[size] // (10 if args.quick else 1)
         impls += [("minisom", peer_steps), ("numbasom", numba_steps),
                   ("somoclu", peer_steps if size == "256x256" else steps)]
+        if args.impls:
+            impls = [(i, n) for i, n in impls if i.startswith(tuple(args.impls.split(",")))]
+        runs: dict[str, list[dict]] = {impl: [] for impl, _ in impls}
+        for _round in range(args.repeat):
+            for impl, n in impls:
+                res = run_worker(__file__, impl, h, w, n, args.timeout)
+                runs[impl].append(res)
+                print(f"  measured {size} {impl}: "
+                      + (f"{res['rate']:,.0f} steps/s" if "rate" in res else res["error"]), flush=True)
         results = {}
-        for impl, n in impls:
-            res = run_worker(__file__, impl, h, w, n, args.timeout)
+        for impl, got in runs.items():
+            rated = sorted((r for r in got if "rate" in r), key=lambda r: r["rate"])
+            res = dict(rated[(len(rated) - 1) // 2]) if rated else got[-1]  # the median run (lower middle)
+            if rated:
+                res["rate_min"], res["rate_max"] = rated[0]["rate"], rated[-1]["rate"]
             results[impl] = res
             rows.append((size, res))
-            print(f"  measured {size} {impl}: " + (f"{res['rate']:,.0f} steps/s" if "rate" in res else res["error"]),
-                  flush=True)
         ms = results.get("minisom", {}).get("rate")
         nb = results.get("numbasom", {}).get("rate")
         for impl, res in results.items():
@@ -277,8 +309,9 @@ def main() -> None:
             res["bytes_per_unit"] = max(res.get("maxrss_kb", base) - base, 0) * 1024 / (h * w) if "rate" in res else None
 
     print()
-    print(f"{'sheet':>8} {'implementation':<24} {'steps':>8} {'steps/s':>12} {'x MiniSom':>10} "
-          f"{'x numbasom':>10} {'q.error':>8} {'B/unit':>8}")
+    rate_head = "steps/s" if args.repeat == 1 else f"median of {args.repeat}"
+    print(f"{'sheet':>8} {'implementation':<24} {'steps':>8} {rate_head:>12} {'x MiniSom':>10} "
+          f"{'x numbasom':>10} {'q.error':>8} {'B/unit':>8}" + ("  range" if args.repeat > 1 else ""))
     for size, r in rows:
         if "rate" not in r:
             print(f"{size:>8} {r['impl']:<24} {'':>8} {'— ' + r['error']}")
@@ -286,8 +319,9 @@ def main() -> None:
         vs = f"{r['vs_minisom']:.1f}" if r.get("vs_minisom") else "-"
         vn = f"{r['vs_numbasom']:.1f}" if r.get("vs_numbasom") else "-"
         bpu = f"{r['bytes_per_unit']:.0f}" if r.get("bytes_per_unit") is not None else "-"
+        spread = f"  {r['rate_min']:,.0f}–{r['rate_max']:,.0f}" if args.repeat > 1 else ""
         print(f"{size:>8} {r['impl']:<24} {r['steps']:>8} {r['rate']:>12,.0f} {vs:>10} {vn:>10} "
-              f"{r.get('qe', float('nan')):>8.4f} {bpu:>8}")
+              f"{r.get('qe', float('nan')):>8.4f} {bpu:>8}{spread}")
     if args.batch:
         batch_table(archs, args.quick, args.timeout)
 

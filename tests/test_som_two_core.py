@@ -11,7 +11,7 @@ import pytest
 
 from cortexsim.errors import ConfigError
 from cortexsim.kernels.two_core import MAX_SLOW, SLOW_SPINS, WAIT_SPINS
-from device_arrays import device_array
+from device_arrays import run_kernel
 
 # its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
 pytestmark = pytest.mark.xdist_group('som_two_core')
@@ -22,14 +22,7 @@ ti = pytest.importorskip("taichi")
 
 
 def _run(kernel, w0, x, sigma, eps, chunks):
-    import taichi as ti
-
-    w = device_array(w0)
-    win = ti.ndarray(ti.i32, shape=(x.shape[0],))
-    xs, ss, es = device_array(x), device_array(sigma), device_array(eps)
-    for t0, t1 in chunks:
-        kernel.train(w, xs, ss, es, win, t0, t1)
-    return w.to_numpy(), win.to_numpy()
+    return run_kernel(kernel, w0, x, sigma, eps, chunks)
 
 
 def _problem(h, w, d, steps, seed, periods):

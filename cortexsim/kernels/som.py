@@ -29,8 +29,11 @@ import taichi as ti
 
 from .blocks import make_blocks
 from .parallel_online import ParallelOnlineKernel, windowed_sheet
-from .sheet_lattice import disc_half_width, make_lattice, make_neighborhood, make_truncated_window
+from .sheet_lattice import make_lattice, make_neighborhood, make_truncated_window
+from .som_candidates import BLOCKS, MIN_UNITS, PARTS, make_candidate_steps, recheck_share
 from .som_two_core import TwoCoreSomKernel
+
+MAX_BLOCK = max(BLOCKS)
 
 
 class SomKernel:
@@ -41,7 +44,7 @@ class SomKernel:
 
     def __init__(self, height: int, width: int, dim: int, periods: tuple[float, ...],
                  torus: bool, mode: str, truncate: float, unroll: int = 8,
-                 n_match: int | None = None):
+                 n_match: int | None = None, search_ahead: bool | None = None):
         self.height, self.width, self.dim = height, width, dim
         self.periods, self.torus, self.mode = periods, torus, mode
         self.truncate = float(truncate)
@@ -55,6 +58,13 @@ class SomKernel:
 
         step_window = make_truncated_window(height, width, torus, trunc)
 
+        # small sheets compile without the blocks (they would not pay, and compiling them costs ~8 s)
+        search_ahead = N >= MIN_UNITS if search_ahead is None else bool(search_ahead)
+        self.search_ahead = search_ahead
+        steps = make_candidate_steps(H, W, D, M, ops, torus, trunc, step_window, search_ahead)
+        # late steps in search-ahead blocks (:mod:`.som_candidates`); the tests raise it to force them
+        self.recheck_share = recheck_share(N) if search_ahead else 0.0
+
         @ti.kernel
         def train_serial(w: ti.types.ndarray(dtype=ti.f32, ndim=2),
                          x: ti.types.ndarray(dtype=ti.f32, ndim=2),
@@ -64,39 +74,44 @@ class SomKernel:
                          h_row: ti.types.ndarray(dtype=ti.f32, ndim=1),
                          h_col: ti.types.ndarray(dtype=ti.f32, ndim=1),
                          col_index: ti.types.ndarray(dtype=ti.i32, ndim=1),
-                         t0: ti.i32, t1: ti.i32):
+                         cd: ti.types.ndarray(dtype=ti.f32, ndim=2),
+                         ci: ti.types.ndarray(dtype=ti.i32, ndim=2),
+                         stamp: ti.types.ndarray(dtype=ti.i32, ndim=1),
+                         moved: ti.types.ndarray(dtype=ti.i32, ndim=1),
+                         epochs: ti.types.ndarray(dtype=ti.i32, ndim=1),
+                         share: ti.f32, t0: ti.i32, t1: ti.i32):
             ti.loop_config(serialize=True)
-            for t in range(t0, t1):
-                # eq. [1] over the matched dimensions, the stimulus in registers
-                s = ops.nearest_unit(w, ops.stimulus(x, t, M), N)
-                winners[t] = s
-                v = ops.stimulus(x, t, D)
-                cut2, inv, sy, sx, ylo, yhi, xlo, xhi = step_window(sigma[t], s)
-                # the Gaussian of eq. [9] factorises: exp(-(dx^2+dy^2)/2s^2) =
-                # exp(-dx^2/2s^2) exp(-dy^2/2s^2): (H + W) exps instead of H * W.
-                # Column indices (wrapped on a torus) are tabulated once per step so
-                # that the inner loop has no branch and no modulo.
-                for dy in range(ylo, yhi):
-                    h_row[dy - ylo] = ti.exp(ti.cast(dy * dy, ti.f32) * inv)
-                for dx in range(xlo, xhi):
-                    xx = sx + dx
-                    if ti.static(torus):
-                        xx = (xx + W) % W
-                    col_index[dx - xlo] = xx
-                    h_col[dx - xlo] = eps[t] * ti.exp(ti.cast(dx * dx, ti.f32) * inv)
-                for dy in range(ylo, yhi):
-                    rem = cut2 - ti.cast(dy * dy, ti.f32)
-                    if rem >= 0.0:
-                        # the row's part of the disc dx^2 + dy^2 <= (truncate*sigma)^2
-                        m = disc_half_width(rem)
-                        yy = sy + dy
-                        if ti.static(torus):
-                            yy = (yy + H) % H
-                        base = yy * W
-                        hy = h_row[dy - ylo]
-                        for dx in range(ti.max(xlo, -m), ti.min(xhi, m + 1)):
-                            c = dx - xlo
-                            ops.move_toward(w, base + col_index[c], v, hy * h_col[c])  # eq. [7]
+            for _ in range(1):
+                t = t0
+                epoch = epochs[0]
+                b = 0  # the step's place in its block
+                L = 0
+                kind = -1
+                n_moved = 0
+                # one call site each of the search, the winner and the update (compile time)
+                while t < t1:
+                    if b == L:  # a new block, or an ordinary step (L = 1, kind = -1)
+                        L = 1
+                        kind = -1
+                        if ti.static(search_ahead):
+                            if share > 0.0:
+                                L, kind = steps.plan(sigma, t, t1, share)
+                            if kind >= 0:
+                                epoch += 1
+                                steps.search(w, x, cd, ci, t, kind, 0, steps.parts)
+                        b = 0
+                        n_moved = 0
+                    # eq. [1] over the matched dimensions, the stimulus in registers
+                    s = steps.winner(w, ops.stimulus(x, t, M), b, kind, cd, ci, stamp, moved, n_moved, epoch)
+                    winners[t] = s
+                    track = 0
+                    if kind >= 0:
+                        track = 1
+                    n_moved = steps.update(w, x, sigma, eps, t, s, h_row, h_col, col_index, stamp, moved,
+                                           n_moved, epoch, track)
+                    b += 1
+                    t += 1
+                epochs[0] = epoch
 
         @ti.func
         def lattice_d2(j: ti.i32, s: ti.i32) -> ti.f32:
@@ -109,13 +124,33 @@ class SomKernel:
             return ti.cast(dx * dx + dy * dy, ti.f32)
 
         # dual mode: the same steps, each of two CPU threads on half of the rows (exact)
-        self._two_core = TwoCoreSomKernel(H, W, D, periods, torus, trunc, n_match) if mode == "dual" else None
+        self._two_core = (TwoCoreSomKernel(H, W, D, periods, torus, trunc, n_match, search_ahead)
+                          if mode == "dual" else None)
         # parallel mode: the blocked arg-min of eq. [1], then eq. [7] for all units
         self._parallel = ParallelOnlineKernel(N, D, M, ops, ops.scan_argmin, lattice_d2,
                                               make_neighborhood("gaussian"), trunc, unroll,
                                               sheet=windowed_sheet(N, make_lattice(H, W, torus, "rectangular")))
         self._train_serial = train_serial
         self._h_row = None
+
+    def _allocate_serial(self) -> None:
+        # the factorised Gaussian's tables of one step
+        self._h_row = ti.ndarray(ti.f32, shape=(self.height + 1,))
+        self._h_col = ti.ndarray(ti.f32, shape=(self.width + 1,))
+        self._col_index = ti.ndarray(ti.i32, shape=(self.width + 1,))
+        # the search-ahead state: part minima of a block, each unit's last block, the moved list
+        n = self.n_units if self.search_ahead else 1
+        stamp = ti.ndarray(ti.i32, shape=(n,))
+        stamp.fill(-1)
+        epochs = ti.ndarray(ti.i32, shape=(1,))
+        epochs.fill(0)
+        self._block_state = (ti.ndarray(ti.f32, shape=(MAX_BLOCK, PARTS)),
+                             ti.ndarray(ti.i32, shape=(MAX_BLOCK, PARTS)), stamp,
+                             ti.ndarray(ti.i32, shape=(n,)), epochs)
+
+    def blocks_run(self) -> int:
+        """Search-ahead blocks the serial kernel has run so far (for tests and benchmarks)."""
+        return 0 if self._h_row is None else int(self._block_state[4].to_numpy()[0])
 
     def train(self, w, x, sigma, eps, winners, t0: int, t1: int) -> None:
         """Run online steps t0 <= t < t1 on the weights ``w`` (Taichi ndarray (N, D)).
@@ -127,12 +162,10 @@ class SomKernel:
         if t1 <= t0:
             return
         if self.mode == "serial":
-            if self._h_row is None:  # the factorised Gaussian's tables of one step
-                self._h_row = ti.ndarray(ti.f32, shape=(self.height + 1,))
-                self._h_col = ti.ndarray(ti.f32, shape=(self.width + 1,))
-                self._col_index = ti.ndarray(ti.i32, shape=(self.width + 1,))
-            self._train_serial(w, x, sigma, eps, winners, self._h_row, self._h_col,
-                               self._col_index, t0, t1)
+            if self._h_row is None:
+                self._allocate_serial()
+            self._train_serial(w, x, sigma, eps, winners, self._h_row, self._h_col, self._col_index,
+                               *self._block_state, self.recheck_share, t0, t1)
             return
         if self._two_core is not None:
             self._two_core.train(w, x, sigma, eps, winners, t0, t1)
@@ -143,13 +176,14 @@ class SomKernel:
 @lru_cache(maxsize=64)
 def make_som_kernel(height: int, width: int, dim: int, periods: tuple[float, ...],
                     torus: bool, mode: str, truncate: float = 4.0,
-                    n_match: int | None = None) -> SomKernel:
+                    n_match: int | None = None, search_ahead: bool | None = None) -> SomKernel:
     """A cached :class:`SomKernel` for this structure (compiled on first use).
 
     ``n_match``: only the first n_match dimensions choose the winner; the
     others (e.g. the motor vector V_j of Schulten & Zeller eq. [6]) are output
     dimensions, learned by the same rule [7] but not matched.  None: all
-    dimensions.
+    dimensions.  ``search_ahead``: compile the exact search-ahead blocks of
+    :mod:`.som_candidates` (None: for sheets of at least MIN_UNITS units).
     """
     if n_match is not None and not 1 <= n_match <= dim:
         raise ValueError(f"n_match must be in 1..{dim}, got {n_match}")
@@ -157,7 +191,8 @@ def make_som_kernel(height: int, width: int, dim: int, periods: tuple[float, ...
         raise ValueError("sheet height and width must be >= 1")
     if not math.isfinite(truncate) or truncate <= 0:
         raise ValueError("truncate must be > 0")
-    return SomKernel(height, width, dim, periods, torus, mode, truncate, n_match=n_match)
+    return SomKernel(height, width, dim, periods, torus, mode, truncate, n_match=n_match,
+                     search_ahead=search_ahead)
 
 
 from ..backend import on_reinit as _on_reinit  # noqa: E402

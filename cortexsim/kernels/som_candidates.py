@@ -1,0 +1,218 @@
+"""Exact online Kohonen steps in blocks: search ahead for a block, then replay it.
+
+The online rule (Schulten & Zeller eqs. [1], [7], [9]) is a strict sequence:
+stimulus t+1 must see the weights after stimulus t.  Late in training the
+update window ||j - s|| <= truncate sigma touches a few hundred units, while
+the winner search of eq. [1] still reads every unit, so the search is nearly
+all the work, and it reads the whole codebook once per stimulus.
+
+A block of L stimuli t0 .. t0+L-1 is therefore run in two phases:
+
+1. **Search ahead.**  The units are cut into parts (contiguous index ranges);
+   for every part p and stimulus b of the block, the nearest unit c(b, p) of
+   the part under the weights at the block's start, with its distance (ties:
+   the lower index).  One pass over the codebook serves all L stimuli: each
+   unit's weights are read once and compared with L stimuli held in registers.
+2. **Replay.**  The L steps in order.  Step b's winner is the arg-min over
+
+   * c(b, p) for every part whose c(b, p) has not moved in this block (its
+     distance is still the one found in phase 1: no unit of that part that
+     has not moved can be nearer, and ties go to the lower index as before);
+   * a fresh scan of every part whose c(b, p) has moved;
+   * every unit moved by an earlier step of the block, at its current weights.
+
+   The winner is then exactly the one a full scan finds (the same distances,
+   computed by the same function, and the same tie rule), and the update is
+   the serial kernel's.  So winners and weights equal the serial kernel's bit
+   for bit (``tests/test_som_candidates.py``).
+
+The re-checks grow with the block (step b re-checks the units moved by steps
+0 .. b-1), so :func:`make_candidate_steps` picks, per block, the longest of
+``BLOCKS`` whose expected re-checks, (L - 1)/2 windows of pi (truncate sigma)^2
+units, stay under ``RECHECK_SHARE`` of the sheet; early in training (large
+sigma) no block qualifies and the step is an ordinary one.  Measured numbers
+and the choice of these constants: docs/architecture.md, "Search ahead".
+"""
+
+# No `from __future__ import annotations`: Taichi reads the annotations at run time.
+
+import math
+from types import SimpleNamespace
+from typing import Callable
+
+import taichi as ti
+
+from .blocks import make_nearest_in_range
+from .sheet_lattice import disc_half_width
+from .two_core import lower_pair
+
+BLOCKS = (8,)            # block lengths compiled (each a register-blocked search; each costs compile time)
+PARTS = 16              # index ranges of the search-ahead minima
+RECHECK_SHARE = 0.25    # a block may expect to re-check at most this share of the sheet per step
+MIN_UNITS = 512         # smaller sheets: ordinary steps only (no gain measured at 16 x 16)
+
+
+def recheck_share(n_units: int) -> float:
+    """The ``share`` argument of ``plan`` for a sheet of n_units (0: ordinary steps only)."""
+    return RECHECK_SHARE if n_units >= MIN_UNITS else 0.0
+
+
+def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: SimpleNamespace,
+                         torus: bool, truncate: float, step_window: Callable,
+                         blocks: bool = True) -> SimpleNamespace:
+    """Taichi functions of the block scheme for an H x W sheet (rectangular, Gaussian).
+
+    ``blocks`` = False compiles ordinary steps only (``winner`` a full scan,
+    ``update`` without the moved list): the kernel of a small sheet.
+
+    ``plan(sigma, t, t1, share)``
+        (L, kind): the block starting at step t, kind >= 0 the index into
+        BLOCKS of its length L, kind = -1 an ordinary single step (L = 1);
+        share: the largest expected re-checks per step as a share of the
+        sheet (RECHECK_SHARE; 0: no blocks).  Any plan gives the same result;
+        it only decides the speed.
+    ``search(w, x, cd, ci, t0, kind, p_lo, p_hi)``
+        phase 1 for parts p_lo <= p < p_hi: cd[b, p], ci[b, p].
+    ``winner(w, vm, b, kind, cd, ci, stamp, moved, n_moved, epoch)``
+        phase 2's arg-min for step b of a block of this kind (vm: the
+        stimulus's matched dimensions); kind < 0: a full scan, eq. [1].
+    ``update(w, x, sigma, eps, t, s, tables, stamp, moved, n_moved, epoch, track)``
+        eq. [7] for step t with winner s (the serial kernel's loop); with
+        track = 1 each unit moved for the first time in the block (stamp !=
+        epoch) is appended to ``moved``; returns the new n_moved.
+    ``parts``
+        the number of parts (min(PARTS, N)).
+    """
+    H, W, D, M = height, width, dim, n_match
+    N = H * W
+    P = min(PARTS, N)
+    trunc = float(truncate)
+    nearest = make_nearest_in_range(ops.sq_dist)
+    window_area_factor = math.pi * trunc * trunc
+
+    @ti.func
+    def part_lo(p: ti.i32) -> ti.i32:
+        return (p * N) // P
+
+    @ti.func
+    def plan(sigma: ti.template(), t: ti.i32, t1: ti.i32, share: ti.f32):
+        area = ti.min(ti.cast(N, ti.f32), window_area_factor * sigma[t] * sigma[t])
+        L = 1
+        kind = -1
+        for q in ti.static(range(len(BLOCKS))):
+            if t + BLOCKS[q] <= t1 and 0.5 * (BLOCKS[q] - 1) * area <= share * N:
+                L = BLOCKS[q]
+                kind = q
+        return L, kind
+
+    def make_search(B: int) -> Callable:
+        @ti.func
+        def search_parts(w: ti.template(), x: ti.template(), cd: ti.template(), ci: ti.template(),
+                         t0: ti.i32, p_lo: ti.i32, p_hi: ti.i32):
+            vs = [ops.stimulus(x, t0 + b, M) for b in ti.static(range(B))]
+            for p in range(p_lo, p_hi):
+                lo = part_lo(p)
+                bd = ti.Vector([ti.math.inf] * B)
+                bi = ti.Vector([lo] * B)  # an all-NaN part: (inf, lo), as the ranged scan
+                for i in range(lo, part_lo(p + 1)):
+                    for b in ti.static(range(B)):
+                        d = ops.sq_dist(vs[b], w, i)
+                        if d < bd[b]:
+                            bd[b] = d
+                            bi[b] = i
+                for b in ti.static(range(B)):
+                    cd[b, p] = bd[b]
+                    ci[b, p] = bi[b]
+
+        return search_parts
+
+    searches = [make_search(B) for B in BLOCKS]
+
+    @ti.func
+    def search(w: ti.template(), x: ti.template(), cd: ti.template(), ci: ti.template(), t0: ti.i32,
+               kind: ti.i32, p_lo: ti.i32, p_hi: ti.i32):
+        for q in ti.static(range(len(BLOCKS))):
+            if kind == q:
+                searches[q](w, x, cd, ci, t0, p_lo, p_hi)
+
+    @ti.func
+    def lower(d: ti.f32, i: ti.i32, best: ti.f32, s: ti.i32):
+        """(best, s) or (d, i), whichever is lower (ties: the lower unit)."""
+        return lower_pair(best, s, d, i)
+
+    @ti.func
+    def winner(w: ti.template(), vm: ti.template(), b: ti.i32, kind: ti.i32, cd: ti.template(),
+               ci: ti.template(), stamp: ti.template(), moved: ti.template(), n_moved: ti.i32,
+               epoch: ti.i32) -> ti.i32:
+        best = ti.math.inf
+        s = 0
+        # an ordinary step (kind < 0) is one part, the whole sheet, scanned: one call site of the
+        # scan for both kinds (each inlined copy costs compile time)
+        n_parts = 1
+        if ti.static(blocks):
+            if kind >= 0:
+                n_parts = P
+        for p in range(n_parts):
+            lo = 0
+            hi = N
+            scan = 1
+            if ti.static(blocks):
+                if kind >= 0:
+                    lo = part_lo(p)
+                    hi = part_lo(p + 1)
+                    c = ci[b, p]
+                    if stamp[c] != epoch:
+                        scan = 0
+                        best, s = lower(cd[b, p], c, best, s)
+            if scan == 1:  # an ordinary step, or the part's nearest has moved: scan afresh
+                d, u = nearest(w, vm, lo, hi)
+                best, s = lower(d, u, best, s)
+        if ti.static(blocks):
+            for q in range(n_moved):
+                j = moved[q]
+                best, s = lower(ops.sq_dist(vm, w, j), j, best, s)
+        return s
+
+    @ti.func
+    def update(w: ti.template(), x: ti.template(), sigma: ti.template(), eps: ti.template(), t: ti.i32,
+               s: ti.i32, h_row: ti.template(), h_col: ti.template(), col_index: ti.template(),
+               stamp: ti.template(), moved: ti.template(), n_moved: ti.i32, epoch: ti.i32,
+               track: ti.i32) -> ti.i32:
+        v = ops.stimulus(x, t, D)
+        cut2, inv, sy, sx, ylo, yhi, xlo, xhi = step_window(sigma[t], s)
+        # the Gaussian of eq. [9] factorises: exp(-(dx^2+dy^2)/2s^2) =
+        # exp(-dx^2/2s^2) exp(-dy^2/2s^2): (H + W) exps instead of H * W.
+        # Column indices (wrapped on a torus) are tabulated once per step so
+        # that the inner loop has no branch and no modulo.
+        for dy in range(ylo, yhi):
+            h_row[dy - ylo] = ti.exp(ti.cast(dy * dy, ti.f32) * inv)
+        for dx in range(xlo, xhi):
+            xx = sx + dx
+            if ti.static(torus):
+                xx = (xx + W) % W
+            col_index[dx - xlo] = xx
+            h_col[dx - xlo] = eps[t] * ti.exp(ti.cast(dx * dx, ti.f32) * inv)
+        n = n_moved
+        for dy in range(ylo, yhi):
+            rem = cut2 - ti.cast(dy * dy, ti.f32)
+            if rem >= 0.0:
+                # the row's part of the disc dx^2 + dy^2 <= (truncate*sigma)^2
+                m = disc_half_width(rem)
+                yy = sy + dy
+                if ti.static(torus):
+                    yy = (yy + H) % H
+                base = yy * W
+                hy = h_row[dy - ylo]
+                for dx in range(ti.max(xlo, -m), ti.min(xhi, m + 1)):
+                    c = dx - xlo
+                    j = base + col_index[c]
+                    ops.move_toward(w, j, v, hy * h_col[c])  # eq. [7]
+                    if ti.static(blocks):
+                        if track == 1 and stamp[j] != epoch:
+                            stamp[j] = epoch
+                            moved[n] = j
+                            n += 1
+        return n
+
+    return SimpleNamespace(plan=plan, search=search, winner=winner, update=update, parts=P,
+                           max_block=max(BLOCKS))
