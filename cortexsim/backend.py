@@ -33,7 +33,8 @@ def on_reinit(hook) -> None:
     """Register ``hook()`` to run when Taichi is re-initialised on another arch.
 
     Re-initialisation frees every Taichi ndarray and compiled kernel, so the
-    kernel factories register their cache-clearing here.
+    kernel factories register their cache-clearing here, and the models the
+    parking of their arrays in numpy.
     """
     _reinit_hooks.append(hook)
 
@@ -113,8 +114,10 @@ def init(arch: str | None = None, *, debug: bool = False, random_seed: int = 0) 
     """Initialise Taichi once and return the arch in use (``"cpu"``, ``"vulkan"``, ...).
 
     A second call with a compatible request is a no-op.  A second call that
-    names a *different* arch re-initialises Taichi (all Taichi fields are
-    lost; cortexsim keeps its state in numpy between calls, so models survive).
+    names a *different* arch re-initialises Taichi (all Taichi ndarrays are
+    freed; fitted models park theirs in numpy just before and rebuild them on
+    the new arch at their next use, so models survive:
+    :func:`cortexsim.models.persist.track_device_state`).
     """
     global _current
     name = requested_arch(arch)

@@ -20,6 +20,7 @@ from ..validation import (check_arch, check_array, check_choice, check_init, che
                           check_optional_int, check_periods, check_schedule, check_seed)
 from .compat import renamed
 from .online import OnlineModel, ProgressCallback, restore_setup  # seeding, block-seeded stream, partial_fit
+from .persist import track_device_state
 
 INITS = ("uniform", "samples")
 ALGORITHMS = ("online", "batch")
@@ -130,6 +131,7 @@ class NeuralGas(ClusterMixin, OnlineModel):
         self._kernel = make_neural_gas_kernel(self.n_units, self.n_features_in_, self._periods, self._mode,
                                               self._k_max, self._chl)
         self._setup_graph()
+        track_device_state(self)
 
     def _setup_graph(self) -> None:
         """Allocate the edge state (subclasses with CHL)."""

@@ -3,6 +3,8 @@
 Taichi arrays cannot be pickled.  :class:`Persistent` pickles a model's
 device arrays (``_device_attrs``) as numpy arrays and drops its compiled
 kernels (``_compiled_attrs``); an unpickled model rebuilds both on first use,
+and so does a model whose arrays were parked in numpy when Taichi was
+re-initialised on another arch (:func:`track_device_state`),
 on whatever Taichi arch is initialised then (the model's ``arch`` if none is),
 through the subclass's ``_allocate()``.  The numbers are the same on every
 arch: the weights are float32 in numpy and on the device alike.
@@ -15,6 +17,7 @@ the run folders' files); :meth:`Persistent.load` rebuilds the estimator.
 from __future__ import annotations
 
 import importlib
+import weakref
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +27,21 @@ from ..errors import ConfigError
 from ..io import atomic_save_npz, load_npz, versions
 
 HOST_KEY = "_host_arrays"
+
+# fitted models whose state is on the device now: parked in numpy when Taichi re-initialises
+_on_device: "weakref.WeakSet[Persistent]" = weakref.WeakSet()
+
+
+def track_device_state(model: "Persistent") -> None:
+    """Call at the end of a model's ``_allocate``: its device arrays then survive a re-initialisation
+    of Taichi on another arch (:func:`cortexsim.backend.init`), which frees every ndarray; they are
+    copied to numpy just before and rebuilt on the new arch at the next use, as after unpickling."""
+    _on_device.add(model)
+
+
+def _park_all_on_host() -> None:
+    for model in list(_on_device):
+        model._park_on_host()
 
 
 def _as_tuples(value: Any) -> Any:
@@ -39,16 +57,27 @@ class Persistent:
 
     def __getstate__(self) -> dict[str, Any]:
         state = dict(super().__getstate__())  # a copy: object's is the instance's own __dict__
-        host = dict(state.pop(HOST_KEY, {}))  # not rebuilt yet since the last unpickling
+        self._move_to_host(state)
+        return state
+
+    def _move_to_host(self, d: dict[str, Any]) -> None:
+        """In the attribute dict d: the device arrays into numpy under HOST_KEY (with those not
+        rebuilt yet since the last unpickling), the compiled kernels dropped."""
+        host = dict(d.pop(HOST_KEY, {}))
         for name in self._device_attrs:
-            arr = state.pop(name, None)
+            arr = d.pop(name, None)
             if arr is not None:
                 host[name] = arr.to_numpy()
         for name in self._compiled_attrs:
-            state.pop(name, None)
+            d.pop(name, None)
         if host:
-            state[HOST_KEY] = host
-        return state
+            d[HOST_KEY] = host
+
+    def _park_on_host(self) -> None:
+        """Before Taichi re-initialises: the state an unpickled model has, rebuilt by
+        :meth:`_rebuild_device` on the new arch at first use."""
+        self._move_to_host(self.__dict__)
+        _on_device.discard(self)
 
     def __getattr__(self, name: str) -> Any:
         # Called only when normal lookup fails: a device array or kernel of an unpickled model.
@@ -70,6 +99,7 @@ class Persistent:
         self._allocate()
         for name, arr in host.items():
             getattr(self, name).from_numpy(np.ascontiguousarray(arr))
+
 
     def _allocate(self) -> None:
         """Allocate the device arrays and compile the kernels (subclasses with device state)."""
@@ -111,3 +141,8 @@ class Persistent:
         model = found(**params)
         model.set_state(state)
         return model
+
+
+from ..backend import on_reinit as _on_reinit  # noqa: E402
+
+_on_reinit(_park_all_on_host)

@@ -19,6 +19,7 @@ from ..memory import check_map_memory
 from ..validation import (check_arch, check_array, check_choice, check_init, check_int, check_optional_int,
                           check_periods, check_seed, check_shape)
 from .compat import renamed
+from .persist import track_device_state
 from .online import OnlineModel, restore_setup
 
 TOPOLOGIES = ("torus", "plane")
@@ -100,6 +101,7 @@ class SheetModel(ClusterMixin, TransformerMixin, OnlineModel):
         self._mode = resolve_mode(self.kernel_mode, self.n_units, dual=self._has_dual_mode)
         self._w = ti.ndarray(ti.f32, shape=(self.n_units, self.n_features_in_))
         self._build_kernel()
+        track_device_state(self)
 
     def _initial_weights(self, source: StimulusSource) -> np.ndarray:
         if not isinstance(self.init, str):
