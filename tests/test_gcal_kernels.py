@@ -9,6 +9,7 @@ from cortexsim.features.gcal_stimuli import ElongatedGaussians
 from cortexsim.kernels.gcal_geometry import disk_offsets, gaussian_on, lateral_inside, make_geometry
 from cortexsim.models.gcal_network import GCALNetwork, GCALParams, lgn_kernels
 from gcal_reference import iteration_reference, lgn_reference
+from thread_paths import thread_paths
 
 # small sheets: V1 10 x 10, LGN and retina at density 12 (the fields still span several units)
 TINY = dict(v1_density=10.0, lgn_density=12.0, retina_density=12.0)
@@ -197,8 +198,6 @@ def test_two_thread_block_is_bit_for_bit_the_same_however_the_threads_ran(cpu):
     # every array must be identical (a load-dependent result would break reproducibility), and
     # equal the graph path's, which runs the same per-unit functions compiled in other kernels
     # (the same up to float rounding).
-    from cortexsim.kernels.two_core import MAX_SLOW, SLOW_SPINS, WAIT_SPINS
-
     geom = make_geometry(**TINY)
     imgs = _images(geom, 12, 6)
     graph = GCALNetwork(geom, GCALParams())
@@ -210,12 +209,8 @@ def test_two_thread_block_is_bit_for_bit_the_same_however_the_threads_ran(cpu):
     assert np.abs(expected["w_aff"] - start["w_aff"]).max() > 1e-4  # it learned
     net = GCALNetwork(geom, GCALParams())
     two = net.kernel.two_core()
-    runs = {"both": dict(), "alone": dict(wait_spins=0), "hand-over": dict(slow_spins=1, max_slow=1)}
     first = None
-    for name, limits in runs.items():
-        two.wait_spins, two.slow_spins, two.max_slow = WAIT_SPINS, SLOW_SPINS, MAX_SLOW
-        for k, v in limits.items():
-            setattr(two, k, v)
+    for name in thread_paths(two):
         net.set_arrays(start)
         net.train(imgs[:5], two_core=True)  # two launches: blocks need not be whole
         net.train(imgs[5:], two_core=True)
@@ -235,7 +230,6 @@ def test_two_thread_block_is_bit_for_bit_the_same_however_the_threads_ran(cpu):
             assert report["alone_from"] == 0
         if name == "hand-over":  # a wait of one spin is slow: one thread finished alone
             assert report["alone_from"] is not None
-    two.wait_spins, two.slow_spins, two.max_slow = WAIT_SPINS, SLOW_SPINS, MAX_SLOW
 
 
 def test_lgn_block_equals_one_image_at_a_time(cpu):

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from cortexsim.errors import ConfigError
-from cortexsim.kernels.two_core import MAX_SLOW, SLOW_SPINS, WAIT_SPINS
 from device_arrays import device_array
+from thread_paths import thread_paths
 
 pytestmark = pytest.mark.xdist_group('ng_two_core')
 
@@ -61,17 +61,12 @@ def test_two_threads_equal_serial_bit_for_bit(cpu, n_units, dim, periods):
     assert flags.any() and not flags.all()   # both paths run
     chunks = [(0, 900), (900, 901), (901, 2500)]
     ws, ks = _run(serial, w0, x, schedule, kw, chunks)
-    runs = {"both": dict(), "alone": dict(wait_spins=0), "hand-over": dict(slow_spins=1, max_slow=1)}
-    for name, limits in runs.items():
-        two.wait_spins, two.slow_spins, two.max_slow = WAIT_SPINS, SLOW_SPINS, MAX_SLOW
-        for key, v in limits.items():
-            setattr(two, key, v)
+    for name in thread_paths(two):
         wd, kd = _run(dual, w0, x, schedule, kw, chunks)
         np.testing.assert_array_equal(kd, ks, err_msg=name)
         np.testing.assert_array_equal(wd, ws, err_msg=name)
         if name == "alone":
             assert two.last_launch()["alone_from"] == 0
-    two.wait_spins, two.slow_spins, two.max_slow = WAIT_SPINS, SLOW_SPINS, MAX_SLOW
 
 
 def test_model_dual_mode_equals_serial_and_trn_refuses_it(cpu):

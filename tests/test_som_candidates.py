@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from cortexsim.kernels.som_candidates import MIN_UNITS, RECHECK_SHARE
-from cortexsim.kernels.two_core import MAX_SLOW, SLOW_SPINS, WAIT_SPINS
 from device_arrays import run_kernel
+from thread_paths import thread_paths
 
 pytestmark = pytest.mark.xdist_group('som_two_core')  # the same kernels as test_som_two_core
 
@@ -107,17 +107,10 @@ def test_two_threads_with_blocks_equal_ordinary_steps(cpu):
     ws, wins = _with_share(serial, 0.0, w0, x, sigma, eps)
     two = make_som_kernel(h, w, d, periods, torus, "dual", n_match=n_match, search_ahead=True)._two_core
     # 1.0: ordinary (two-thread) steps early, blocks late (sigma < 0.94); FORCED: blocks throughout
-    runs = {"both": dict(), "alone": dict(wait_spins=0), "hand-over": dict(slow_spins=1, max_slow=1)}
-    try:
-        for share in (1.0, FORCED):
-            for name, limits in runs.items():
-                two.wait_spins, two.slow_spins, two.max_slow = WAIT_SPINS, SLOW_SPINS, MAX_SLOW
-                for key, v in limits.items():
-                    setattr(two, key, v)
-                before = two.blocks_run()
-                wd, wind = _with_share(two, share, w0, x, sigma, eps)
-                assert two.blocks_run() > before, f"{name}, share {share}: no block ran"
-                np.testing.assert_array_equal(wind, wins, err_msg=f"{name}, share {share}")
-                np.testing.assert_array_equal(wd, ws, err_msg=f"{name}, share {share}")
-    finally:
-        two.wait_spins, two.slow_spins, two.max_slow = WAIT_SPINS, SLOW_SPINS, MAX_SLOW
+    for share in (1.0, FORCED):
+        for name in thread_paths(two):
+            before = two.blocks_run()
+            wd, wind = _with_share(two, share, w0, x, sigma, eps)
+            assert two.blocks_run() > before, f"{name}, share {share}: no block ran"
+            np.testing.assert_array_equal(wind, wins, err_msg=f"{name}, share {share}")
+            np.testing.assert_array_equal(wd, ws, err_msg=f"{name}, share {share}")

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from cortexsim.errors import ConfigError
-from cortexsim.kernels.two_core import MAX_SLOW, SLOW_SPINS, WAIT_SPINS
+from cortexsim.kernels.two_core import WAIT_SPINS
 from device_arrays import run_kernel
+from thread_paths import thread_paths
 
 # its tests share module-scoped fixtures: one xdist worker runs them all (pyproject addopts)
 pytestmark = pytest.mark.xdist_group('som_two_core')
@@ -60,11 +61,7 @@ def test_two_threads_equal_serial_bit_for_bit(cpu, case):
     chunks = [(0, 1000), (1000, 1001), (1001, 3000)]  # several launches, one of a single step
     ws, wins = _run(serial, w0, x, sigma, eps, chunks)
     two = dual._two_core
-    runs = {"both": dict(), "alone": dict(wait_spins=0), "hand-over": dict(slow_spins=1, max_slow=1)}
-    for name, limits in runs.items():
-        two.wait_spins, two.slow_spins, two.max_slow = WAIT_SPINS, SLOW_SPINS, MAX_SLOW
-        for k, v in limits.items():
-            setattr(two, k, v)
+    for name in thread_paths(two):
         wd, wind = _run(dual, w0, x, sigma, eps, chunks)
         np.testing.assert_array_equal(wind, wins, err_msg=name)
         np.testing.assert_array_equal(wd, ws, err_msg=name)
