@@ -169,3 +169,55 @@ def disk_rows(disk: Disk) -> DiskRows:
         if not np.array_equal(disk.dx[s:s + 2 * h + 1], np.arange(-h, h + 1)) or disk.dy[s:s + 2 * h + 1].min() != r:
             raise ValueError("a disk's offsets must be row-major with each row a symmetric run of columns")
     return DiskRows(rows.astype(np.int32), half, start)
+
+
+#: Row widths of a :class:`PatchLayout` are multiples of this: 8 float32 lanes (AVX2), so the
+#: compiler's vectorised inner loop has no scalar remainder.
+PATCH_LANES = 8
+
+
+@dataclass(frozen=True)
+class PatchLayout:
+    """A disk's offsets in a zero-padded square patch, the kernels' weight layout.
+
+    Row q (dy = q - half) holds the columns dx = -half .. -half + width - 1 at
+    slots q * width + dx + half; the slots outside the disk hold weight 0.  A
+    field sum then runs over ``rows`` contiguous runs of ``width`` weights and
+    ``width`` source values (one source row each), which the compiler
+    vectorises; over the disk's offset list (an index per term) it does not.
+    The extra slots cost nothing in the result: weight 0 times a finite
+    source is 0.
+    """
+
+    half: int
+    rows: int
+    width: int
+    slot: np.ndarray  # (P,) int32: the slot of each of the disk's offsets
+
+    @property
+    def size(self) -> int:
+        return self.rows * self.width
+
+    @property
+    def overhang(self) -> int:
+        """Columns a patch row reads right of the disk: the source needs this much margin (or
+        finite values there)."""
+        return self.width - (2 * self.half + 1)
+
+    def scatter(self, w: np.ndarray) -> np.ndarray:
+        """(..., P) weights on the disk's offsets -> (..., size) on the patch (0 off the disk)."""
+        out = np.zeros(w.shape[:-1] + (self.size,), np.float32)
+        out[..., self.slot] = w
+        return out
+
+    def gather(self, patch: np.ndarray) -> np.ndarray:
+        """(..., size) -> (..., P): the inverse of :meth:`scatter`."""
+        return np.ascontiguousarray(patch[..., self.slot])
+
+
+def patch_layout(disk: Disk, lanes: int = PATCH_LANES) -> PatchLayout:
+    """The padded square patch of ``disk`` (:class:`PatchLayout`), rows rounded up to ``lanes``."""
+    half = int(max(np.abs(disk.dy).max(), np.abs(disk.dx).max())) if disk.size else 0
+    width = -(-(2 * half + 1) // lanes) * lanes
+    slot = ((disk.dy + half) * width + disk.dx + half).astype(np.int32)
+    return PatchLayout(half, 2 * half + 1, width, slot)

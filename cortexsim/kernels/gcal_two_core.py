@@ -30,7 +30,6 @@ nd1 = ti.types.ndarray(dtype=ti.f32, ndim=1)
 nd2 = ti.types.ndarray(dtype=ti.f32, ndim=2)
 nd3 = ti.types.ndarray(dtype=ti.f32, ndim=3)
 ni1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
-ni3 = ti.types.ndarray(dtype=ti.i32, ndim=3)
 
 
 class TwoCoreGCAL:
@@ -44,31 +43,35 @@ class TwoCoreGCAL:
         final_is_b = S % 2 == 1    # the settled state is in act_b (kernel.final_buffer == 1)
 
         @ti.func
-        def phase(ph, t, role, on: T, off: T, on_cols: T, on_before: T, w_aff: T, w_exc: T, w_inh: T,
+        def phase(ph, t, role, on: T, off: T, w_aff: T, w_exc: T, w_inh: T,
                   aff_in: T, act_a: T, act_b: T, theta: T, avg: T, inh_rate: T, aff_strength: ti.f32,
                   exc_strength: ti.f32, inh_strength: ti.f32, aff_rate: ti.f32, beta: ti.f32, lam: ti.f32,
                   mu: ti.f32, learn: ti.i32, out: T):
             """Phase ``ph`` of iteration t on the rows role, role + 2, ... of V1; the last phase
             learns (``learn`` = 1) or copies the settled state into out[t] (learning and the
             threshold untouched)."""
-            if ph >= 1 and ph <= S and ti.static(sparse):
-                # the source's row spans for this settling step, in this role's own slot
-                for r in range(NV):
-                    if ph % 2 == 1:
-                        u.row_spans(act_a, role, r)
-                    else:
-                        u.row_spans(act_b, role, r)
+            # Each settling step reads its source's row spans (kernels.gcal.exc_reach), which the
+            # phase before wrote: every thread records the spans of the rows it computed, and the
+            # threads meet between phases.
+            src_buf = (ph + 1) % 2  # settling step ph - 1 reads act_a (0) when ph is odd
             for i in range((NV - role + 1) // 2):
                 r = role + 2 * i
+                lo, hi = 0, NV - 1
+                if ph >= 1 and ph <= S and ti.static(sparse):
+                    lo, hi = u.exc_reach(src_buf, r)
+                first, last = NV, -1
                 for c in range(NV):
                     j = r * NV + c
+                    v = 0.0
                     if ph == 0:
-                        u.afferent(j, t, on, off, on_cols, on_before, w_aff, aff_in, act_a, theta, aff_strength)
+                        v = u.afferent(j, t, on, off, w_aff, aff_in, act_a, theta, aff_strength)
                     elif ph <= S:
                         if ph % 2 == 1:  # settling step ph - 1: act_a -> act_b, then back
-                            u.settle(j, role, aff_in, w_exc, w_inh, act_a, act_b, theta, exc_strength, inh_strength)
+                            v = u.settle(j, lo, hi, aff_in, w_exc, w_inh, act_a, act_b, theta, exc_strength,
+                                         inh_strength)
                         else:
-                            u.settle(j, role, aff_in, w_exc, w_inh, act_b, act_a, theta, exc_strength, inh_strength)
+                            v = u.settle(j, lo, hi, aff_in, w_exc, w_inh, act_b, act_a, theta, exc_strength,
+                                         inh_strength)
                     elif learn == 1:
                         if ti.static(final_is_b):
                             u.learn(j, t, on, off, act_b, w_aff, w_inh, theta, avg, inh_rate, aff_rate, beta, lam, mu)
@@ -79,9 +82,14 @@ class TwoCoreGCAL:
                             out[t, j] = act_b[u.padded(j)]
                         else:
                             out[t, j] = act_a[u.padded(j)]
+                    if v > 0.0:
+                        first = ti.min(first, c)
+                        last = c
+                if ph <= S:  # the spans of the state just written (act_a after phase 0)
+                    u.set_span(ph % 2, r, first, last)
 
         @ti.kernel
-        def train_two(on: nd1, off: nd1, on_cols: ni3, on_before: ni3, w_aff: nd3, w_exc: nd2, w_inh: nd2,
+        def train_two(on: nd1, off: nd1, w_aff: nd1, w_exc: nd1, w_inh: nd1,
                       aff_in: nd1, act_a: nd1, act_b: nd1, theta: nd1, avg: nd1, inh_rate: nd1,
                       aff_strength: ti.f32, exc_strength: ti.f32, inh_strength: ti.f32, aff_rate: ti.f32,
                       beta: ti.f32, lam: ti.f32, mu: ti.f32, sync: ni1, pair_min: nd1, pair_unit: ni1,
@@ -102,7 +110,7 @@ class TwoCoreGCAL:
                                 first, count = 0, 2
                             while count > 0:
                                 for q in range(count):
-                                    phase(ph, t, (first + q) % 2, on, off, on_cols, on_before, w_aff, w_exc, w_inh,
+                                    phase(ph, t, (first + q) % 2, on, off, w_aff, w_exc, w_inh,
                                           aff_in, act_a, act_b, theta, avg, inh_rate, aff_strength, exc_strength,
                                           inh_strength, aff_rate, beta, lam, mu, learn, out)
                                 count = 0
@@ -146,7 +154,7 @@ class TwoCoreGCAL:
             self._buffers = exchange_buffers()
         sync, pair_min, pair_unit = self._buffers
         a = args
-        self._train(a["on"], a["off"], a["on_cols"], a["on_before"], a["w_aff"], a["w_exc"], a["w_inh"],
+        self._train(a["on"], a["off"], a["w_aff"], a["w_exc"], a["w_inh"],
                     a["aff_in"], a["act_a"], a["act_b"], a["theta"], a["avg"], a["inh_rate"], a["aff_strength"],
                     a["exc_strength"], a["inh_strength"], a["aff_rate"], a["beta"], a["lam"], a["mu"],
                     sync, pair_min, pair_unit, SLOTS, self.wait_spins, self.slow_spins, self.max_slow,

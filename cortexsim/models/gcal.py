@@ -22,7 +22,7 @@ from ..errors import ConfigError
 from ..features.gcal_stimuli import ElongatedGaussians
 from ..kernels.gcal_geometry import GCALGeometry, make_geometry
 from ..validation import check_arch, check_int, check_number, check_seed
-from .gcal_network import STATE_ARRAYS, GCALNetwork, GCALParams
+from .gcal_network import GCALNetwork, GCALParams
 from .persist import Persistent
 
 #: Stimuli are drawn in blocks of this many iterations, block k from default_rng([seed, 0, k]).
@@ -274,7 +274,7 @@ class GCAL(Persistent, BaseEstimator):
     @property
     def weights_(self) -> np.ndarray:
         self._check_fitted()
-        return self._network.w_aff.to_numpy()
+        return self._network.get_arrays()["w_aff"]
 
     @property
     def threshold_(self) -> np.ndarray:
@@ -299,8 +299,7 @@ class GCAL(Persistent, BaseEstimator):
         if not self.__sklearn_is_fitted__():
             self.initialize()
         net = self._network
-        for name in STATE_ARRAYS:
-            want = getattr(net, name).shape
+        for name, want in net.state_shapes().items():
             got = np.shape(state[name])
             if tuple(got) != tuple(want):
                 raise ConfigError(name, f"has shape {got}; this model's sheets need {tuple(want)}")

@@ -13,14 +13,26 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
-from ..kernels.gcal import make_gcal_kernel
+from ..kernels.gcal import MAX_IMAGES, make_gcal_kernel
 from ..kernels.gcal_geometry import GCALGeometry, gaussian_on, lateral_inside
 
 #: Images whose LGN activity is computed in one launch (the LGN depends on the retina alone).
-LGN_BLOCK = 256
+LGN_BLOCK = MAX_IMAGES
 
 #: The device arrays of a network, with their roles (saved in checkpoints).
 STATE_ARRAYS = ("w_aff", "w_exc", "w_inh", "theta", "avg")
+
+#: The state's weight arrays and their fields (the device holds them in the fields' patch layouts).
+PATCHED = {"w_aff": "aff", "w_exc": "exc", "w_inh": "inh"}
+
+
+def _device(values: np.ndarray):
+    """A float32 Taichi ndarray holding ``values``."""
+    import taichi as ti
+
+    arr = ti.ndarray(ti.f32, shape=values.shape)
+    arr.from_numpy(np.ascontiguousarray(values, np.float32))
+    return arr
 
 
 @dataclass(frozen=True)
@@ -90,9 +102,13 @@ class GCALNetwork:
         N, NL = geom.n_v1 ** 2, geom.n_lgn
         self.kernel = make_gcal_kernel(geom, params.gain_control, params.n_settle, sparse)
         f32 = ti.f32
-        self.w_aff = ti.ndarray(f32, shape=(N, 2, geom.aff_field.size))
-        self.w_exc = ti.ndarray(f32, shape=(N, geom.exc_field.size))
-        self.w_inh = ti.ndarray(f32, shape=(N, geom.inh_field.size))
+        # the weights live in the kernels' patch layouts (kernels.gcal_geometry.PatchLayout);
+        self.patches = self.kernel.patches
+        # set_arrays and get_arrays convert from and to one weight per offset of the field; flat,
+        # since the kernels' field sums vectorise only on a 1-D index
+        self.w_aff = ti.ndarray(f32, shape=(N * 2 * self.patches["aff"].size,))
+        self.w_exc = ti.ndarray(f32, shape=(N * self.patches["exc"].size,))
+        self.w_inh = ti.ndarray(f32, shape=(N * self.patches["inh"].size,))
         self.theta = ti.ndarray(f32, shape=(N,))
         self.avg = ti.ndarray(f32, shape=(N,))
         self.aff_in = ti.ndarray(f32, shape=(N,))
@@ -102,10 +118,7 @@ class GCALNetwork:
             a.from_numpy(np.zeros(n_pad, np.float32))
         self._lgn: dict[str, object] = {}  # a block of images' LGN arrays (_lgn_arrays)
         dog, gcw = lgn_kernels(geom, params)
-        self.dog = ti.ndarray(f32, shape=dog.shape)
-        self.dog.from_numpy(dog)
-        self.gcw = ti.ndarray(f32, shape=gcw.shape)
-        self.gcw.from_numpy(gcw)
+        self.dog, self.gcw = (_device(self.patches[k].scatter(w)) for k, w in (("lgn", dog), ("gc", gcw)))
         # Topographica's per-connection rate: the projection's rate over the size of its field's
         # template (CFPLearningFn.constant_sum_connection_rate with proj.n_units), the same for a
         # unit whose field the sheet's edge cuts (kept per unit: the kernels read an array)
@@ -121,10 +134,26 @@ class GCALNetwork:
         if np.any(np.asarray(arrays["w_inh"]) < 0):
             raise ConfigError("w_inh", "must be non-negative (GCAL's weights are)")
         for name in STATE_ARRAYS:
-            getattr(self, name).from_numpy(np.ascontiguousarray(arrays[name], np.float32))
+            value = np.asarray(arrays[name], np.float32)
+            if name in PATCHED:
+                value = self.patches[PATCHED[name]].scatter(value).reshape(-1)
+            getattr(self, name).from_numpy(np.ascontiguousarray(value))
+
+    def state_shapes(self) -> dict[str, tuple]:
+        """The shape of each state array as :meth:`set_arrays` takes it and :meth:`get_arrays` gives it."""
+        N, g = self.geom.n_v1 ** 2, self.geom
+        return {"w_aff": (N, 2, g.aff_field.size), "w_exc": (N, g.exc_field.size), "w_inh": (N, g.inh_field.size),
+                "theta": (N,), "avg": (N,)}
 
     def get_arrays(self) -> dict[str, np.ndarray]:
-        return {name: getattr(self, name).to_numpy() for name in STATE_ARRAYS}
+        """The state arrays, each weight array with one weight per offset of its field (the
+        layout of :func:`initial_weights`)."""
+        out = {name: getattr(self, name).to_numpy() for name in STATE_ARRAYS}
+        N = self.geom.n_v1 ** 2
+        for name, field in PATCHED.items():
+            shape = (N, 2, -1) if name == "w_aff" else (N, -1)
+            out[name] = self.patches[field].gather(out[name].reshape(shape))
+        return out
 
     def initialize(self, rng: np.random.Generator) -> None:
         N = self.geom.n_v1 ** 2
@@ -137,11 +166,12 @@ class GCALNetwork:
         import taichi as ti
 
         if self._lgn.get("n", 0) < n:
-            NL = self.geom.n_lgn
+            NL, slack = self.geom.n_lgn, self.kernel.overhang
             self._lgn = {"aff": ti.ndarray(ti.f32, shape=(n, NL, NL))}
-            self._lgn.update({name: ti.ndarray(ti.f32, shape=(n * NL * NL,)) for name in ("on1", "off1", "on", "off")})
-            self._lgn["on_cols"] = ti.ndarray(ti.i32, shape=(n, NL, NL))
-            self._lgn["on_before"] = ti.ndarray(ti.i32, shape=(n, NL, NL + 1))
+            for name in ("on1", "off1", "on", "off"):
+                # zeroed: a patch row reads past the units the kernels write (weight 0, but the
+                # value must be finite)
+                self._lgn[name] = _device(np.zeros(n * NL * NL + slack, np.float32))
             self._lgn["n"] = n
         return self._lgn
 
@@ -150,20 +180,19 @@ class GCALNetwork:
         import taichi as ti
 
         n = images.shape[0]
-        images = np.ascontiguousarray(images, np.float32).reshape(-1)  # read flat (kernels.gcal)
+        # read flat (kernels.gcal), with slack for the patch rows' overhang
+        images = np.concatenate([np.asarray(images, np.float32).reshape(-1), np.zeros(self.kernel.overhang, np.float32)])
         if self._retina is None or self._retina.shape != images.shape:
             self._retina = ti.ndarray(ti.f32, shape=images.shape)
         self._retina.from_numpy(images)
         lg, p = self._lgn_arrays(n), self.params
         self.kernel.lgn_block(self._retina, n, self.dog, self.gcw, lg["aff"], lg["on1"], lg["off1"],
-                              lg["on"], lg["off"], lg["on_cols"], lg["on_before"], p.lgn_strength, p.gc_strength,
-                              p.gc_k, full)
+                              lg["on"], lg["off"], p.lgn_strength, p.gc_strength, p.gc_k, full)
         return lg
 
     def _v1_args(self, lg: dict) -> dict:
         p = self.params
-        return {"on": lg["on"], "off": lg["off"], "on_cols": lg["on_cols"], "on_before": lg["on_before"],
-                "w_aff": self.w_aff, "w_exc": self.w_exc, "w_inh": self.w_inh, "aff_in": self.aff_in,
+        return {"on": lg["on"], "off": lg["off"], "w_aff": self.w_aff, "w_exc": self.w_exc, "w_inh": self.w_inh, "aff_in": self.aff_in,
                 "act_a": self.act[0], "act_b": self.act[1], "theta": self.theta, "avg": self.avg,
                 "inh_rate": self.inh_rate, "aff_strength": p.aff_strength, "exc_strength": p.exc_strength,
                 "inh_strength": -p.inh_strength, "aff_rate": self.aff_rate, "beta": p.beta,
@@ -217,8 +246,7 @@ class GCALNetwork:
         out = np.empty((images.shape[0], side, side), np.float32)
         for start, n, args in self._blocks(images):
             got = ti.ndarray(ti.f32, shape=(n, side * side))
-            self.kernel.afferent_block(n, args["on"], args["off"], args["on_cols"], args["on_before"],
-                                       self.w_aff, got, self.params.aff_strength)
+            self.kernel.afferent_block(n, args["on"], args["off"], self.w_aff, got, self.params.aff_strength)
             out[start:start + n] = got.to_numpy().reshape(n, side, side)
         return out
 
