@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from cortexsim.features.gcal_stimuli import ElongatedGaussians
-from cortexsim.kernels.gcal_geometry import disk_offsets, gaussian_on, lateral_inside, make_geometry
+from cortexsim.kernels.gcal_geometry import (PATCH_LANES, disk_offsets, gaussian_on, lateral_inside, make_geometry,
+                                             patch_layout)
 from cortexsim.models.gcal_network import GCALNetwork, GCALParams, lgn_kernels
 from gcal_reference import iteration_reference, lgn_reference
 from thread_paths import thread_paths
@@ -68,6 +69,37 @@ def test_one_iteration_matches_numpy_reference(arch, gain_control):
     for name in after:
         np.testing.assert_allclose(after[name], after_ref[name], rtol=1e-3, atol=1e-6, err_msg=name)
     assert not np.allclose(after["w_aff"], before["w_aff"])  # learning happened
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.1, 0.23, 0.375])
+def test_patch_layout_puts_each_offset_in_its_square_cell(radius):
+    disk = disk_offsets(radius, 24.0)
+    lay = patch_layout(disk)
+    h = int(np.abs(disk.dy).max())
+    assert lay.rows == 2 * h + 1 and lay.width % PATCH_LANES == 0 and 0 <= lay.overhang < PATCH_LANES
+    row, col = np.divmod(lay.slot, lay.width)
+    np.testing.assert_array_equal(row, disk.dy + h)
+    np.testing.assert_array_equal(col, disk.dx + h)
+    w = np.random.default_rng(0).random((3, disk.size)).astype(np.float32)
+    patch = lay.scatter(w)
+    assert patch.shape == (3, lay.size) and np.count_nonzero(patch) == w.size  # 0 off the disk
+    np.testing.assert_array_equal(lay.gather(patch), w)
+
+
+def test_patch_slots_off_the_disk_stay_zero_through_learning(cpu):
+    # the kernels sum whole patches: a weight grown off the disk would be a connection GCAL has not
+    geom = make_geometry(**TINY)
+    net = GCALNetwork(geom, GCALParams(aff_lr=5.0, inh_lr=5.0))
+    net.initialize(np.random.default_rng(1))
+    net.train(_images(geom, 20, 2))
+    N = geom.n_v1 ** 2
+    for name, field, shape in (("w_aff", "aff", (N, 2, -1)), ("w_inh", "inh", (N, -1)), ("w_exc", "exc", (N, -1))):
+        lay = net.patches[field]
+        raw = getattr(net, name).to_numpy().reshape(shape)
+        off = np.ones(lay.size, bool)
+        off[lay.slot] = False
+        assert off.any() and np.all(raw[..., off] == 0), name
+        assert np.abs(raw[..., lay.slot]).max() > 0
 
 
 def test_normalisation_keeps_each_field_sum(cpu):

@@ -33,8 +33,11 @@ connections in the field (Topographica's per-unit rate).  A unit with no
 activity leaves its fields unchanged (the increment is 0 and the field's
 sum is already 1), so only the active units do any learning work.
 
-Layout: weights are dense per-unit patches, (unit, offset) with the offsets
-of :mod:`.gcal_geometry`'s disks.  The LGN depends on the retina alone, so a
+Layout: each unit's weights of a field are a zero-padded square patch
+(:class:`.gcal_geometry.PatchLayout`: the disk's rows, each padded to a
+multiple of 8 slots), in flat arrays, so that a field sum is a few
+contiguous runs that the compiler vectorises; the host converts to one
+weight per disk offset (``GCALNetwork.get_arrays``).  The LGN depends on the retina alone, so a
 block of iterations' LGN activity is one launch, parallel over (image, unit)
 (``lgn_block``).  V1's work per unit (afferent input, a settling step,
 learning) is one function each, run either as one parallel loop over units
@@ -155,7 +158,7 @@ class GCALKernel:
             ``overhang`` elements of slack; ``dog`` and ``gcw`` in their patch layouts.  ``full``:
             every LGN unit (for inspection), else only those V1 reads."""
             for t0, r, c in ti.ndrange(n, NL, NL):
-                t = ti.min(t0, T_MAX)  # (no-ops: the bounds let the compiler vectorise, see unit_index)
+                t = ti.min(ti.max(t0, 0), T_MAX)  # (no-ops: the bounds let the compiler vectorise, see unit_index)
                 b0 = (t * R + ti.min(ti.max(l2r[r], 0), R - 1) - hl) * R + ti.min(ti.max(l2r[c], 0), R - 1) - hl
                 aff[t, r, c] = strength * field_dot(dog, 0, retina, b0, R, lp.rows, lp.width)
             if ti.static(gain_control):
