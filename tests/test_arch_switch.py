@@ -39,3 +39,19 @@ def test_models_fitted_before_a_switch_keep_their_state(other_arch):
     np.testing.assert_array_equal(som.weights_, w)
     som.partial_fit(x[:20])  # trains on, on the arch now in use
     assert not np.array_equal(som.weights_, w)
+
+
+def test_gcal_fitted_before_a_switch_keeps_its_state(other_arch):
+    import cortexsim
+    from cortexsim import backend
+
+    m = cortexsim.GCAL(v1_density=10.0, lgn_density=12.0, retina_density=12.0, n_iterations=6, random_state=3,
+                       arch="cpu").fit()
+    before = m.get_state()
+    backend.init(other_arch)
+    after = m.get_state()
+    for name in ("w_aff", "w_exc", "w_inh", "theta", "avg"):
+        np.testing.assert_array_equal(after[name], before[name], err_msg=name)
+    m.partial_fit(n_iterations=2)  # trains on, on the arch now in use
+    assert m.t_ == 8 and not np.array_equal(m.weights_, before["w_aff"])
+    backend.init("cpu")

@@ -23,7 +23,7 @@ from ..features.gcal_stimuli import ElongatedGaussians
 from ..kernels.gcal_geometry import GCALGeometry, make_geometry
 from ..validation import check_arch, check_int, check_number, check_seed
 from .gcal_network import GCALNetwork, GCALParams
-from .persist import Persistent
+from .persist import Persistent, track_device_state
 
 #: Stimuli are drawn in blocks of this many iterations, block k from default_rng([seed, 0, k]).
 BLOCK_ITERATIONS = 4096
@@ -166,6 +166,7 @@ class GCAL(Persistent, BaseEstimator):
         self.geometry_, self.params_, self.source_ = geom, params, source
         self._net = GCALNetwork(geom, params)
         self._net.initialize(np.random.default_rng([self.seed_, 1]))
+        track_device_state(self)
         self.t_ = 0
         return self
 
@@ -247,6 +248,7 @@ class GCAL(Persistent, BaseEstimator):
             net = GCALNetwork(self.geometry_, self.params_)
             net.set_arrays(self.__dict__.pop("_host_state"))
             self._net = net
+            track_device_state(self)
         return net
 
     def respond(self, images: np.ndarray) -> np.ndarray:
@@ -309,10 +311,16 @@ class GCAL(Persistent, BaseEstimator):
 
     def __getstate__(self) -> dict:
         state = dict(self.__dict__)
-        net = state.pop("_net", None)
-        if net is not None:
-            state["_host_state"] = net.get_arrays()
+        self._move_to_host(state)
         return state
+
+    def _move_to_host(self, d: dict) -> None:
+        """In the attribute dict d: the network's arrays into numpy (``_host_state``), the network
+        dropped; :attr:`_network` rebuilds it on the arch in use (after unpickling, or after Taichi
+        was re-initialised: :func:`cortexsim.models.persist.track_device_state`)."""
+        net = d.pop("_net", None)
+        if net is not None:
+            d["_host_state"] = net.get_arrays()
 
     def __getattr__(self, name: str):
         attr = getattr(type(self), name, None)
