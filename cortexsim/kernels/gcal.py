@@ -37,9 +37,9 @@ Layout: each unit's weights of a field are a zero-padded square patch
 (:class:`.gcal_geometry.PatchLayout`: the disk's rows, each padded to a
 multiple of 8 slots), in flat arrays, so that a field sum is a few
 contiguous runs that the compiler vectorises; the host converts to one
-weight per disk offset (``GCALNetwork.get_arrays``).  The LGN depends on the retina alone, so a
-block of iterations' LGN activity is one launch, parallel over (image, unit)
-(``lgn_block``).  V1's work per unit (afferent input, a settling step,
+weight per disk offset (``GCALNetwork.get_arrays``).  The LGN depends on the
+retina alone, so a block of iterations' LGN activity is one launch, parallel
+over (image, unit) (``lgn_block``).  V1's work per unit (afferent input, a settling step,
 learning) is one function each, run either as one parallel loop over units
 per stage, an iteration being a compute graph of those kernels (CPU and
 GPU), or, on the CPU, by :mod:`.gcal_two_core`: a block of iterations in one
@@ -247,6 +247,11 @@ class GCALKernel:
         self._keep += (edy, ehw, spans)
 
         @ti.func
+        def set_span(buf, r, lo, hi):
+            spans[buf, r, 0] = lo
+            spans[buf, r, 1] = hi
+
+        @ti.func
         def row_spans(src: T, buf, r):
             """spans[buf, r] = the first and last column of row r active in ``src`` (NV, -1: none)."""
             lo, hi = NV, -1
@@ -255,13 +260,7 @@ class GCALKernel:
                 if src[row + c] > 0.0:
                     lo = ti.min(lo, c)
                     hi = c
-            spans[buf, r, 0] = lo
-            spans[buf, r, 1] = hi
-
-        @ti.func
-        def set_span(buf, r, lo, hi):
-            spans[buf, r, 0] = lo
-            spans[buf, r, 1] = hi
+            set_span(buf, r, lo, hi)
 
         @ti.func
         def exc_reach(buf, r):
