@@ -118,7 +118,7 @@ def make_nearest_in_range(sq_dist: Callable) -> Callable:
     return nearest
 
 
-def make_blocks(periods: tuple[float, ...]) -> SimpleNamespace:
+def make_blocks(periods: tuple[float, ...], columns=None) -> SimpleNamespace:
     """The building blocks for inputs with these per-dimension periods (0: open).
 
     Returns a namespace of Taichi functions:
@@ -141,8 +141,15 @@ def make_blocks(periods: tuple[float, ...]) -> SimpleNamespace:
         The lanes' compare-and-keep chains do not wait on each other
         (2x faster than one running minimum at 65,536 5-D units).
 
+    ``weight(w, i, k)``, ``set_weight(w, i, k, value)``
+        one weight w_ik: every function above reads and writes through them.
+
     Also ``wrap_diff(a, b, k)`` and ``wrap_value(x, k)`` of
     :mod:`cortexsim.kernels.geometry`.
+
+    ``columns``: a :class:`cortexsim.kernels.columns.WorkingColumns`; the
+    functions then work on its fields, one per dimension, and ignore their
+    ``w`` argument (kept so that the same call sites compile for both).
     """
     D = len(periods)
     wrap_diff = make_wrap_diff(periods)
@@ -152,18 +159,39 @@ def make_blocks(periods: tuple[float, ...]) -> SimpleNamespace:
     def stimulus(x: ti.template(), t: ti.i32, n: ti.template()):
         return ti.Vector([x[t, k] for k in ti.static(range(n))])
 
+    if columns is not None:
+        # the weights are the column fields of :mod:`.columns`; the ``w`` argument is not read
+        cols = columns.fields
+
+        @ti.func
+        def weight(w: ti.template(), i: ti.i32, k: ti.template()) -> ti.f32:
+            return cols[k][i]
+
+        @ti.func
+        def set_weight(w: ti.template(), i: ti.i32, k: ti.template(), value: ti.f32):
+            cols[k][i] = value
+    else:
+        @ti.func
+        def weight(w: ti.template(), i: ti.i32, k: ti.template()) -> ti.f32:
+            return w[i, k]
+
+        @ti.func
+        def set_weight(w: ti.template(), i: ti.i32, k: ti.template(), value: ti.f32):
+            w[i, k] = value
+
     @ti.func
     def sq_dist(v: ti.template(), w: ti.template(), i: ti.i32) -> ti.f32:
         d = 0.0
         for k in ti.static(range(v.n)):
-            e = wrap_diff(v[k], w[i, k], k)
+            e = wrap_diff(v[k], weight(w, i, k), k)
             d += e * e
         return d
 
     @ti.func
     def move_toward(w: ti.template(), i: ti.i32, v: ti.template(), c: ti.f32):
         for k in ti.static(range(D)):
-            w[i, k] = wrap_value(w[i, k] + c * wrap_diff(v[k], w[i, k], k), k)
+            old = weight(w, i, k)
+            set_weight(w, i, k, wrap_value(old + c * wrap_diff(v[k], old, k), k))
 
     scan_argmin = make_scan_argmin(sq_dist)
 
@@ -176,4 +204,5 @@ def make_blocks(periods: tuple[float, ...]) -> SimpleNamespace:
 
     return SimpleNamespace(dim=D, wrap_diff=wrap_diff, wrap_value=wrap_value,
                            stimulus=stimulus, sq_dist=sq_dist, move_toward=move_toward,
+                           weight=weight, set_weight=set_weight,
                            scan_argmin=scan_argmin, nearest_unit=nearest_unit)

@@ -28,6 +28,7 @@ from functools import lru_cache
 import taichi as ti
 
 from .blocks import make_blocks
+from .columns import WorkingColumns, make_column_copies
 from .parallel_online import ParallelOnlineKernel, windowed_sheet
 from .sheet_lattice import make_lattice, make_neighborhood, make_truncated_window
 from .som_candidates import BLOCKS, MIN_UNITS, PARTS, make_candidate_steps, recheck_share
@@ -55,13 +56,17 @@ class SomKernel:
         self.n_match = M
         trunc = self.truncate
         ops = make_blocks(periods)
+        # the serial kernel works on a copy of the weights in columns (:mod:`.columns`)
+        self._columns = WorkingColumns(N, D)
+        col_ops = make_blocks(periods, columns=self._columns)
+        load_columns, store_columns = make_column_copies(self._columns)
 
         step_window = make_truncated_window(height, width, torus, trunc)
 
         # small sheets compile without the blocks (they would not pay, and compiling them costs ~8 s)
         search_ahead = N >= MIN_UNITS if search_ahead is None else bool(search_ahead)
         self.search_ahead = search_ahead
-        steps = make_candidate_steps(H, W, D, M, ops, torus, trunc, step_window, search_ahead)
+        steps = make_candidate_steps(H, W, D, M, col_ops, torus, trunc, step_window, search_ahead)
         # late steps in search-ahead blocks (:mod:`.som_candidates`); the tests raise it to force them
         self.recheck_share = recheck_share(N) if search_ahead else 0.0
 
@@ -73,13 +78,13 @@ class SomKernel:
                          winners: ti.types.ndarray(dtype=ti.i32, ndim=1),
                          h_row: ti.types.ndarray(dtype=ti.f32, ndim=1),
                          h_col: ti.types.ndarray(dtype=ti.f32, ndim=1),
-                         col_index: ti.types.ndarray(dtype=ti.i32, ndim=1),
                          cd: ti.types.ndarray(dtype=ti.f32, ndim=2),
                          ci: ti.types.ndarray(dtype=ti.i32, ndim=2),
                          stamp: ti.types.ndarray(dtype=ti.i32, ndim=1),
                          moved: ti.types.ndarray(dtype=ti.i32, ndim=1),
                          epochs: ti.types.ndarray(dtype=ti.i32, ndim=1),
                          share: ti.f32, t0: ti.i32, t1: ti.i32):
+            load_columns(w)
             ti.loop_config(serialize=True)
             for _ in range(1):
                 t = t0
@@ -107,11 +112,12 @@ class SomKernel:
                     track = 0
                     if kind >= 0:
                         track = 1
-                    n_moved = steps.update(w, x, sigma, eps, t, s, h_row, h_col, col_index, stamp, moved,
+                    n_moved = steps.update(w, x, sigma, eps, t, s, h_row, h_col, stamp, moved,
                                            n_moved, epoch, track)
                     b += 1
                     t += 1
                 epochs[0] = epoch
+            store_columns(w)
 
         @ti.func
         def lattice_d2(j: ti.i32, s: ti.i32) -> ti.f32:
@@ -135,9 +141,9 @@ class SomKernel:
 
     def _allocate_serial(self) -> None:
         # the factorised Gaussian's tables of one step
+        self._columns.allocate()
         self._h_row = ti.ndarray(ti.f32, shape=(self.height + 1,))
         self._h_col = ti.ndarray(ti.f32, shape=(self.width + 1,))
-        self._col_index = ti.ndarray(ti.i32, shape=(self.width + 1,))
         # the search-ahead state: part minima of a block, each unit's last block, the moved list
         n = self.n_units if self.search_ahead else 1
         stamp = ti.ndarray(ti.i32, shape=(n,))
@@ -164,7 +170,7 @@ class SomKernel:
         if self.mode == "serial":
             if self._h_row is None:
                 self._allocate_serial()
-            self._train_serial(w, x, sigma, eps, winners, self._h_row, self._h_col, self._col_index,
+            self._train_serial(w, x, sigma, eps, winners, self._h_row, self._h_col,
                                *self._block_state, self.recheck_share, t0, t1)
             return
         if self._two_core is not None:

@@ -76,8 +76,10 @@ def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: S
     ``winner(w, vm, b, kind, cd, ci, stamp, moved, n_moved, epoch)``
         phase 2's arg-min for step b of a block of this kind (vm: the
         stimulus's matched dimensions); kind < 0: a full scan, eq. [1].
-    ``update(w, x, sigma, eps, t, s, tables, stamp, moved, n_moved, epoch, track)``
-        eq. [7] for step t with winner s (the serial kernel's loop); with
+    ``update(w, x, sigma, eps, t, s, h_row, h_col, stamp, moved, n_moved, epoch, track)``
+        eq. [7] for step t with winner s (the serial kernel's loop), a row's
+        units in contiguous runs moved C at a time (vector instructions where
+        ``ops`` works on columns, :mod:`.columns`); with
         track = 1 each unit moved for the first time in the block (stamp !=
         epoch) is appended to ``moved``; returns the new n_moved.
     ``parts``
@@ -173,24 +175,42 @@ def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: S
                 best, s = lower(ops.sq_dist(vm, w, j), j, best, s)
         return s
 
+    C = 8  # units per chunk of a run (SIMD lanes)
+    H_LEN = W + 1  # the h_col table's length
+
+    @ti.func
+    def run(w: ti.template(), v: ti.template(), hy: ti.f32, h_col: ti.template(), j_lo: ti.i32,
+            c_lo: ti.i32, n: ti.i32):
+        """eq. [7] for units j_lo .. j_lo + n - 1 (n > 0) with h = hy h_col[c_lo ..]."""
+        done = 0
+        if ti.static(N >= C and H_LEN >= C):
+            for ii in range(n // C):
+                # clamped (no-ops) so that the compiler can prove C consecutive addresses
+                j0 = ti.min(ti.max(j_lo + ii * C, 0), N - C)
+                c0 = ti.min(ti.max(c_lo + ii * C, 0), H_LEN - C)
+                hc = ti.Vector([hy * h_col[c0 + u] for u in ti.static(range(C))])
+                # all loads of the chunk before its stores: one vector per dimension
+                old = ti.Matrix([[ops.weight(w, j0 + u, k) for u in ti.static(range(C))]
+                                 for k in ti.static(range(D))])
+                for k in ti.static(range(D)):
+                    for u in ti.static(range(C)):
+                        ops.set_weight(w, j0 + u, k,
+                                       ops.wrap_value(old[k, u] + hc[u] * ops.wrap_diff(v[k], old[k, u], k), k))
+            done = n - n % C
+        for q in range(done, n):
+            ops.move_toward(w, j_lo + q, v, hy * h_col[c_lo + q])
+
     @ti.func
     def update(w: ti.template(), x: ti.template(), sigma: ti.template(), eps: ti.template(), t: ti.i32,
-               s: ti.i32, h_row: ti.template(), h_col: ti.template(), col_index: ti.template(),
-               stamp: ti.template(), moved: ti.template(), n_moved: ti.i32, epoch: ti.i32,
+               s: ti.i32, h_row: ti.template(), h_col: ti.template(), stamp: ti.template(), moved: ti.template(), n_moved: ti.i32, epoch: ti.i32,
                track: ti.i32) -> ti.i32:
         v = ops.stimulus(x, t, D)
         cut2, inv, sy, sx, ylo, yhi, xlo, xhi = step_window(sigma[t], s)
         # the Gaussian of eq. [9] factorises: exp(-(dx^2+dy^2)/2s^2) =
         # exp(-dx^2/2s^2) exp(-dy^2/2s^2): (H + W) exps instead of H * W.
-        # Column indices (wrapped on a torus) are tabulated once per step so
-        # that the inner loop has no branch and no modulo.
         for dy in range(ylo, yhi):
             h_row[dy - ylo] = ti.exp(ti.cast(dy * dy, ti.f32) * inv)
         for dx in range(xlo, xhi):
-            xx = sx + dx
-            if ti.static(torus):
-                xx = (xx + W) % W
-            col_index[dx - xlo] = xx
             h_col[dx - xlo] = eps[t] * ti.exp(ti.cast(dx * dx, ti.f32) * inv)
         n = n_moved
         for dy in range(ylo, yhi):
@@ -203,15 +223,25 @@ def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: S
                     yy = (yy + H) % H
                 base = yy * W
                 hy = h_row[dy - ylo]
-                for dx in range(ti.max(xlo, -m), ti.min(xhi, m + 1)):
-                    c = dx - xlo
-                    j = base + col_index[c]
-                    ops.move_toward(w, j, v, hy * h_col[c])  # eq. [7]
+                a = ti.max(xlo, -m)
+                b = ti.min(xhi, m + 1)
+                # contiguous runs of units (a torus row wraps at most once each way): the
+                # compiler vectorises a run; a table of wrapped columns would be a gather
+                for q in ti.static(range(3 if torus else 1)):
+                    shift = ti.static((W, 0, -W)[q] if torus else 0)
+                    lo = ti.max(a, -sx - shift)
+                    hi = ti.min(b, W - sx - shift)
+                    row0 = base + sx + shift
+                    if hi > lo:
+                        run(w, v, hy, h_col, row0 + lo, lo - xlo, hi - lo)
                     if ti.static(blocks):
-                        if track == 1 and stamp[j] != epoch:
-                            stamp[j] = epoch
-                            moved[n] = j
-                            n += 1
+                        if track == 1:
+                            for dx in range(lo, hi):
+                                j = row0 + dx
+                                if stamp[j] != epoch:
+                                    stamp[j] = epoch
+                                    moved[n] = j
+                                    n += 1
         return n
 
     return SimpleNamespace(plan=plan, search=search, winner=winner, update=update, parts=P,

@@ -102,7 +102,7 @@ class TwoCoreSomKernel:
             for b in range(L):
                 s = steps.winner(w, ops.stimulus(x, t + b, M), b, 0, cd, ci, stamp, moved, n_moved, epoch)
                 winners[t + b] = s
-                n_moved = steps.update(w, x, sigma, eps, t + b, s, h_row1, h_col1, col_one, stamp, moved,
+                n_moved = steps.update(w, x, sigma, eps, t + b, s, h_row1, h_col1, stamp, moved,
                                        n_moved, epoch, 1)
 
         @ti.kernel
