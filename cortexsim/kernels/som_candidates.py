@@ -48,7 +48,7 @@ from .two_core import lower_pair
 
 BLOCKS = (8,)            # block lengths compiled (each a register-blocked search; each costs compile time)
 PARTS = 16              # index ranges of the search-ahead minima
-RECHECK_SHARE = 0.25    # a block may expect to re-check at most this share of the sheet per step
+RECHECK_SHARE = 0.05    # a block may expect to re-check at most this share of the sheet per step
 MIN_UNITS = 512         # smaller sheets: ordinary steps only (no gain measured at 16 x 16)
 
 
@@ -82,6 +82,9 @@ def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: S
         ``ops`` works on columns, :mod:`.columns`); with
         track = 1 each unit moved for the first time in the block (stamp !=
         epoch) is appended to ``moved``; returns the new n_moved.
+    ``move_row(w, v, hy, h_col, h_len, c_base, base, sx, xlo, a, b)``
+        eq. [7] on one row of the window (``update``'s inner loop; the
+        two-thread kernel's rows).
     ``parts``
         the number of parts (min(PARTS, N)).
     """
@@ -176,18 +179,17 @@ def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: S
         return s
 
     C = 8  # units per chunk of a run (SIMD lanes)
-    H_LEN = W + 1  # the h_col table's length
 
     @ti.func
-    def run(w: ti.template(), v: ti.template(), hy: ti.f32, h_col: ti.template(), j_lo: ti.i32,
-            c_lo: ti.i32, n: ti.i32):
-        """eq. [7] for units j_lo .. j_lo + n - 1 (n > 0) with h = hy h_col[c_lo ..]."""
+    def run(w: ti.template(), v: ti.template(), hy: ti.f32, h_col: ti.template(), h_len: ti.template(),
+            j_lo: ti.i32, c_lo: ti.i32, n: ti.i32):
+        """eq. [7] for units j_lo .. j_lo + n - 1 (n > 0) with h = hy h_col[c_lo ..] (h_len entries)."""
         done = 0
-        if ti.static(N >= C and H_LEN >= C):
+        if ti.static(N >= C and h_len >= C):
             for ii in range(n // C):
                 # clamped (no-ops) so that the compiler can prove C consecutive addresses
                 j0 = ti.min(ti.max(j_lo + ii * C, 0), N - C)
-                c0 = ti.min(ti.max(c_lo + ii * C, 0), H_LEN - C)
+                c0 = ti.min(ti.max(c_lo + ii * C, 0), h_len - C)
                 hc = ti.Vector([hy * h_col[c0 + u] for u in ti.static(range(C))])
                 # all loads of the chunk before its stores: one vector per dimension
                 old = ti.Matrix([[ops.weight(w, j0 + u, k) for u in ti.static(range(C))]
@@ -199,6 +201,39 @@ def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: S
             done = n - n % C
         for q in range(done, n):
             ops.move_toward(w, j_lo + q, v, hy * h_col[c_lo + q])
+
+    @ti.func
+    def row_runs(sx: ti.i32, a: ti.i32, b: ti.i32, q: ti.template()):
+        """Run q of the columns sx + dx, a <= dx < b, of a row: (lo, hi, first unit's offset)
+        with the units at row start + offset + dx for lo <= dx < hi.  On a torus a row
+        wraps at most once each way: three runs (shifted by W, 0, -W), some empty."""
+        shift = ti.static((W, 0, -W)[q] if torus else 0)
+        return ti.max(a, -sx - shift), ti.min(b, W - sx - shift), sx + shift
+
+    @ti.func
+    def move_row(w: ti.template(), v: ti.template(), hy: ti.f32, h_col: ti.template(), h_len: ti.template(),
+                 c_base: ti.i32, base: ti.i32, sx: ti.i32, xlo: ti.i32, a: ti.i32, b: ti.i32):
+        """eq. [7] for the units of sheet row ``base`` // W at column offsets a <= dx < b from
+        the winner's column sx, h = hy h_col[c_base + dx - xlo].  Contiguous runs, so that
+        the compiler vectorises them (a table of wrapped columns would be a gather)."""
+        for q in ti.static(range(3 if torus else 1)):
+            lo, hi, off = row_runs(sx, a, b, q)
+            if hi > lo:
+                run(w, v, hy, h_col, h_len, base + off + lo, c_base + lo - xlo, hi - lo)
+
+    @ti.func
+    def track_row(stamp: ti.template(), moved: ti.template(), n: ti.i32, epoch: ti.i32, base: ti.i32,
+                  sx: ti.i32, a: ti.i32, b: ti.i32) -> ti.i32:
+        """Append the units of move_row's row moved for the first time in this block to ``moved``."""
+        for q in ti.static(range(3 if torus else 1)):
+            lo, hi, off = row_runs(sx, a, b, q)
+            for dx in range(lo, hi):
+                j = base + off + dx
+                if stamp[j] != epoch:
+                    stamp[j] = epoch
+                    moved[n] = j
+                    n += 1
+        return n
 
     @ti.func
     def update(w: ti.template(), x: ti.template(), sigma: ti.template(), eps: ti.template(), t: ti.i32,
@@ -225,24 +260,11 @@ def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: S
                 hy = h_row[dy - ylo]
                 a = ti.max(xlo, -m)
                 b = ti.min(xhi, m + 1)
-                # contiguous runs of units (a torus row wraps at most once each way): the
-                # compiler vectorises a run; a table of wrapped columns would be a gather
-                for q in ti.static(range(3 if torus else 1)):
-                    shift = ti.static((W, 0, -W)[q] if torus else 0)
-                    lo = ti.max(a, -sx - shift)
-                    hi = ti.min(b, W - sx - shift)
-                    row0 = base + sx + shift
-                    if hi > lo:
-                        run(w, v, hy, h_col, row0 + lo, lo - xlo, hi - lo)
-                    if ti.static(blocks):
-                        if track == 1:
-                            for dx in range(lo, hi):
-                                j = row0 + dx
-                                if stamp[j] != epoch:
-                                    stamp[j] = epoch
-                                    moved[n] = j
-                                    n += 1
+                move_row(w, v, hy, h_col, W + 1, 0, base, sx, xlo, a, b)
+                if ti.static(blocks):
+                    if track == 1:
+                        n = track_row(stamp, moved, n, epoch, base, sx, a, b)
         return n
 
-    return SimpleNamespace(plan=plan, search=search, winner=winner, update=update, parts=P,
+    return SimpleNamespace(plan=plan, search=search, winner=winner, update=update, move_row=move_row, parts=P,
                            max_block=max(BLOCKS))

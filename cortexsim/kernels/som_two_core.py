@@ -17,6 +17,7 @@ factorised Gaussian and move per unit; ``tests/test_som_two_core.py``).
 import taichi as ti
 
 from .blocks import make_blocks, make_nearest_in_range
+from .columns import WorkingColumns, make_column_copies
 from .sheet_lattice import disc_half_width, make_truncated_window
 from .som_candidates import BLOCKS, PARTS, make_candidate_steps, recheck_share
 from .two_core import (MAX_SLOW, SLOTS, SLOW_SPINS, WAIT_SPINS, claim_role, exchange_buffers, half_bounds,
@@ -38,7 +39,10 @@ class TwoCoreSomKernel:
         M = dim if n_match is None else n_match
         self.height, self.width = H, W
         trunc = float(truncate)
-        ops = make_blocks(periods)
+        # both threads work on one column copy of the weights (:mod:`.columns`), each on its rows
+        self._columns = WorkingColumns(H * W, D)
+        ops = make_blocks(periods, columns=self._columns)
+        load_columns, store_columns = make_column_copies(self._columns)
         nearest = make_nearest_in_range(ops.sq_dist)
         step_window = make_truncated_window(height, width, torus, trunc)
         split = H // 2  # first row of thread 1
@@ -57,20 +61,21 @@ class TwoCoreSomKernel:
             lo, hi = rows_of(role)
             return nearest(w, ops.stimulus(x, t, M), lo * W, hi * W)
 
+        steps = make_candidate_steps(H, W, D, M, ops, torus, trunc, step_window, search_ahead)
+        P = steps.parts
+        self.recheck_share = recheck_share(H * W) if search_ahead else 0.0
+        H_LEN = 2 * (W + 1)  # h_col: one table of W + 1 per thread
+
         @ti.func
         def update_rows(w: ti.template(), x: ti.template(), sigma: ti.template(), eps: ti.template(),
-                        h_col: ti.template(), col_index: ti.template(),
-                        t: ti.i32, s: ti.i32, role: ti.i32):
+                        h_col: ti.template(), t: ti.i32, s: ti.i32, role: ti.i32):
             """Eq. [7] on this thread's rows: the serial kernel's loop, other rows skipped."""
             lo, hi = rows_of(role)
             v = ops.stimulus(x, t, D)
             cut2, inv, sy, sx, ylo, yhi, xlo, xhi = step_window(sigma[t], s)
+            c_base = role * (W + 1)
             for dx in range(xlo, xhi):
-                xx = sx + dx
-                if ti.static(torus):
-                    xx = (xx + W) % W
-                col_index[role, dx - xlo] = xx
-                h_col[role, dx - xlo] = eps[t] * ti.exp(ti.cast(dx * dx, ti.f32) * inv)
+                h_col[c_base + dx - xlo] = eps[t] * ti.exp(ti.cast(dx * dx, ti.f32) * inv)
             for dy in range(ylo, yhi):
                 yy = sy + dy
                 if ti.static(torus):
@@ -79,14 +84,8 @@ class TwoCoreSomKernel:
                 if yy >= lo and yy < hi and rem >= 0.0:
                     hy = ti.exp(ti.cast(dy * dy, ti.f32) * inv)
                     m = disc_half_width(rem)
-                    base = yy * W
-                    for dx in range(ti.max(xlo, -m), ti.min(xhi, m + 1)):
-                        c = dx - xlo
-                        ops.move_toward(w, base + col_index[role, c], v, hy * h_col[role, c])
-
-        steps = make_candidate_steps(H, W, D, M, ops, torus, trunc, step_window, search_ahead)
-        P = steps.parts
-        self.recheck_share = recheck_share(H * W) if search_ahead else 0.0
+                    steps.move_row(w, v, hy, h_col, H_LEN, c_base, yy * W, sx, xlo, ti.max(xlo, -m),
+                                   ti.min(xhi, m + 1))
 
         @ti.func
         def parts_of(role: ti.i32):
@@ -94,7 +93,7 @@ class TwoCoreSomKernel:
 
         @ti.func
         def replay(w: ti.template(), x: ti.template(), sigma: ti.template(), eps: ti.template(),
-                   winners: ti.template(), h_row1: ti.template(), h_col1: ti.template(), col_one: ti.template(), cd: ti.template(),
+                   winners: ti.template(), h_row1: ti.template(), h_col1: ti.template(), cd: ti.template(),
                    ci: ti.template(), stamp: ti.template(), moved: ti.template(), t: ti.i32, L: ti.i32,
                    epoch: ti.i32):
             """Phase 2 of a search-ahead block (:mod:`.som_candidates`), on one thread."""
@@ -111,14 +110,12 @@ class TwoCoreSomKernel:
                       sigma: ti.types.ndarray(dtype=ti.f32, ndim=1),
                       eps: ti.types.ndarray(dtype=ti.f32, ndim=1),
                       winners: ti.types.ndarray(dtype=ti.i32, ndim=1),
-                      h_col: ti.types.ndarray(dtype=ti.f32, ndim=2),
-                      col_index: ti.types.ndarray(dtype=ti.i32, ndim=2),
+                      h_col: ti.types.ndarray(dtype=ti.f32, ndim=1),
                       sync: ti.types.ndarray(dtype=ti.i32, ndim=1),
                       pair_min: ti.types.ndarray(dtype=ti.f32, ndim=1),
                       pair_unit: ti.types.ndarray(dtype=ti.i32, ndim=1),
                       h_row1: ti.types.ndarray(dtype=ti.f32, ndim=1),
                       h_col1: ti.types.ndarray(dtype=ti.f32, ndim=1),
-                      col_one: ti.types.ndarray(dtype=ti.i32, ndim=1),
                       cd: ti.types.ndarray(dtype=ti.f32, ndim=2),
                       ci: ti.types.ndarray(dtype=ti.i32, ndim=2),
                       stamp: ti.types.ndarray(dtype=ti.i32, ndim=1),
@@ -126,6 +123,7 @@ class TwoCoreSomKernel:
                       epochs: ti.types.ndarray(dtype=ti.i32, ndim=1),
                       slots: ti.i32, wait_spins: ti.i32, slow_spins: ti.i32, max_slow: ti.i32,
                       share: ti.f32, t0: ti.i32, t1: ti.i32):
+            load_columns(w)
             reset_counters(sync)
             for _ in range(slots):
                 role, alone = claim_role(sync, wait_spins)
@@ -163,7 +161,7 @@ class TwoCoreSomKernel:
                                             alone = 1
                                             pending = 1
                                 if role == 0 or alone == 1:
-                                    replay(w, x, sigma, eps, winners, h_row1, h_col1, col_one, cd, ci, stamp, moved,
+                                    replay(w, x, sigma, eps, winners, h_row1, h_col1, cd, ci, stamp, moved,
                                            t, L, epoch)
                                 if alone == 0:
                                     # the next block's search reads the replayed weights; the wait is the replay's
@@ -190,15 +188,16 @@ class TwoCoreSomKernel:
                             if role == 0 or alone == 1:
                                 winners[t] = s
                             if alone == 1:
-                                update_rows(w, x, sigma, eps, h_col, col_index, t, s, 0)
-                                update_rows(w, x, sigma, eps, h_col, col_index, t, s, 1)
+                                update_rows(w, x, sigma, eps, h_col, t, s, 0)
+                                update_rows(w, x, sigma, eps, h_col, t, s, 1)
                             else:
-                                update_rows(w, x, sigma, eps, h_col, col_index, t, s, role)
+                                update_rows(w, x, sigma, eps, h_col, t, s, role)
                                 if leave_if_asked(sync, role, k) == 1:
                                     break
                                 k += 1
                         t += L
                     ti.atomic_max(epochs[0], epoch)  # both may write; the later blocks count
+            store_columns(w)
 
         self._train = train_two
         self._buffers = None
@@ -215,10 +214,9 @@ class TwoCoreSomKernel:
             stamp.fill(-1)
             epochs = ti.ndarray(ti.i32, shape=(1,))
             epochs.fill(0)
-            self._buffers = (ti.ndarray(ti.f32, shape=(2, self.width + 1)),
-                             ti.ndarray(ti.i32, shape=(2, self.width + 1)), *exchange_buffers(),
+            self._columns.allocate()
+            self._buffers = (ti.ndarray(ti.f32, shape=(2 * (self.width + 1),)), *exchange_buffers(),
                              ti.ndarray(ti.f32, shape=(self.height + 1,)), ti.ndarray(ti.f32, shape=(self.width + 1,)),
-                             ti.ndarray(ti.i32, shape=(self.width + 1,)),
                              ti.ndarray(ti.f32, shape=(MAX_BLOCK, PARTS)),
                              ti.ndarray(ti.i32, shape=(MAX_BLOCK, PARTS)), stamp,
                              ti.ndarray(ti.i32, shape=(n,)), epochs)
@@ -232,4 +230,4 @@ class TwoCoreSomKernel:
     def last_launch(self) -> dict:
         """How the last launch ran: steps each thread published, the step from which one
         thread ran alone (None: never), and the slow waits (for tests and benchmarks)."""
-        return launch_report(self._buffers[2].to_numpy())
+        return launch_report(self._buffers[1].to_numpy())
