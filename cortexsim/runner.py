@@ -300,29 +300,32 @@ def _train(run_dir: Path, cfg: dict[str, Any], info: dict[str, Any], model, sour
 
     if model.t_ == 0:
         record_metrics()
-    if info["arch"] == "cpu" and not gcal:  # say how long before going on (run_estimate.py)
-        _announce_estimate(model, source, info, boundary(model.t_) - model.t_, n_total)
     interrupted = False
-    with _sigint_flag() as stop_flag, _Progress(progress, n_total, model.t_, info["name"]) as bar:
-        while model.t_ < n_total:
-            target = boundary(model.t_)
-            model.train_steps(source, target - model.t_, progress=lambda s, _n: bar.update(s),
-                              should_stop=stop_flag)
-            t = model.t_
-            if t % out["metrics_every"] == 0 or t == n_total:
-                record_metrics()
-            if t % out["snapshot_every"] == 0 and t < n_total:
-                snap = gcal_run.snapshot_arrays(model, cfg) if gcal else {"weights": model.weights_}
-                atomic_save_npz(run_dir / "snapshots" / f"weights_{t:09d}.npz",
-                                meta={**meta_base, "step": t}, **snap)
-            stopping = stop_flag() or (stop_after is not None and t >= stop_after)
-            if t % out["checkpoint_every"] == 0 or stopping or t == n_total:
-                _save_checkpoint(run_dir, model, rows, info)
-            info.update(step=t, elapsed_s=round(elapsed0 + time.perf_counter() - t_start, 3))
-            if stopping and t < n_total:
-                interrupted = True
-                break
-            atomic_write_json(run_dir / "run.json", info)
+    # the flag covers the estimate's probe steps too: a Ctrl-C there also ends at the next chunk
+    # boundary with a checkpoint, as one during training does
+    with _sigint_flag() as stop_flag:
+        if info["arch"] == "cpu" and not gcal:  # say how long before going on (run_estimate.py)
+            _announce_estimate(model, source, info, boundary(model.t_) - model.t_, n_total)
+        with _Progress(progress, n_total, model.t_, info["name"]) as bar:
+            while model.t_ < n_total:
+                target = boundary(model.t_)
+                model.train_steps(source, target - model.t_, progress=lambda s, _n: bar.update(s),
+                                  should_stop=stop_flag)
+                t = model.t_
+                if t % out["metrics_every"] == 0 or t == n_total:
+                    record_metrics()
+                if t % out["snapshot_every"] == 0 and t < n_total:
+                    snap = gcal_run.snapshot_arrays(model, cfg) if gcal else {"weights": model.weights_}
+                    atomic_save_npz(run_dir / "snapshots" / f"weights_{t:09d}.npz",
+                                    meta={**meta_base, "step": t}, **snap)
+                stopping = stop_flag() or (stop_after is not None and t >= stop_after)
+                if t % out["checkpoint_every"] == 0 or stopping or t == n_total:
+                    _save_checkpoint(run_dir, model, rows, info)
+                info.update(step=t, elapsed_s=round(elapsed0 + time.perf_counter() - t_start, 3))
+                if stopping and t < n_total:
+                    interrupted = True
+                    break
+                atomic_write_json(run_dir / "run.json", info)
     if interrupted:
         info["status"] = "interrupted"
         atomic_write_json(run_dir / "run.json", info)

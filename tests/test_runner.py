@@ -96,7 +96,10 @@ def test_cli_ctrl_c_writes_checkpoint_and_exits_130(tmp_path):
     preset = tmp_path / "p.toml"
     import tomli_w
 
-    cfg = validate_preset({**SMALL, "train": {**SMALL["train"], "n_steps": 3_000_000},
+    # far more steps than can run before the signal, however fast the kernel (12 x 12 units
+    # run ~10^6 steps a second)
+    n_steps = 300_000_000
+    cfg = validate_preset({**SMALL, "train": {**SMALL["train"], "n_steps": n_steps},
                            "output": {**SMALL["output"], "checkpoint_every": 1_000_000}})
     preset.write_text(tomli_w.dumps(cfg))
     out = tmp_path / "run"
@@ -112,7 +115,7 @@ def test_cli_ctrl_c_writes_checkpoint_and_exits_130(tmp_path):
     assert proc.returncode == 130, err
     assert "cortexsim resume" in err
     info = json.loads((out / "run.json").read_text())
-    assert info["status"] == "interrupted" and 0 < info["step"] < 3_000_000
+    assert info["status"] == "interrupted" and 0 < info["step"] < n_steps
     _, meta = load_npz(out / "checkpoint.npz")
     assert meta["step"] == info["step"]
 

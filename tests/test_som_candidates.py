@@ -72,8 +72,12 @@ def test_forced_blocks_equal_ordinary_steps(arch, case):
 
     h, w, d, periods, torus, n_match = case
     w0, x, sigma, eps = _problem(h, w, d, 2000, 1, periods, max(h, w) / 4.0)
-    k = make_som_kernel(h, w, d, periods, torus, "serial", n_match=n_match, search_ahead=True)
-    ws, wins = _with_share(k, 0.0, w0, x, sigma, eps)
+    # blocks on the column copy (a large sheet's kernel) against ordinary steps on the weights
+    # themselves (a small sheet's): both choices at once
+    k = make_som_kernel(h, w, d, periods, torus, "serial", n_match=n_match, search_ahead=True, columns=True)
+    plain = make_som_kernel(h, w, d, periods, torus, "serial", n_match=n_match)
+    assert not plain.search_ahead and not plain.columns
+    ws, wins = _run(plain, w0, x, sigma, eps)
     before = k.blocks_run()
     wb, winb = _with_share(k, FORCED, w0, x, sigma, eps)
     assert k.blocks_run() - before >= 200  # blocks did run (6 of 8 steps in most launches)
@@ -105,7 +109,8 @@ def test_two_threads_with_blocks_equal_ordinary_steps(cpu):
     w0, x, sigma, eps = _problem(h, w, d, 2000, 3, periods, 3.0)
     serial = make_som_kernel(h, w, d, periods, torus, "serial", n_match=n_match)
     ws, wins = _with_share(serial, 0.0, w0, x, sigma, eps)
-    two = make_som_kernel(h, w, d, periods, torus, "dual", n_match=n_match, search_ahead=True)._two_core
+    two = make_som_kernel(h, w, d, periods, torus, "dual", n_match=n_match, search_ahead=True,
+                          columns=True)._two_core
     # 1.0: ordinary (two-thread) steps early, blocks late (sigma < 0.94); FORCED: blocks throughout
     for share in (1.0, FORCED):
         for name in thread_paths(two):

@@ -57,7 +57,9 @@ def test_two_threads_equal_serial_bit_for_bit(cpu, case):
     h, w, d, periods, torus, n_match = case
     w0, x, sigma, eps = _problem(h, w, d, 3000, 1, periods)
     serial = make_som_kernel(h, w, d, periods, torus, "serial", n_match=n_match)
-    dual = make_som_kernel(h, w, d, periods, torus, "dual", n_match=n_match)
+    # the two threads on the column copy (a large sheet's kernel), the reference on the weights
+    dual = make_som_kernel(h, w, d, periods, torus, "dual", n_match=n_match, columns=True)
+    assert not serial.columns and dual.columns
     chunks = [(0, 1000), (1000, 1001), (1001, 3000)]  # several launches, one of a single step
     ws, wins = _run(serial, w0, x, sigma, eps, chunks)
     two = dual._two_core

@@ -61,8 +61,10 @@ class WorkingColumns:
         self.fields[:] = fields
 
     def __del__(self):
-        if self._tree is not None:
-            _pending.append(self._tree)  # not here: a collection can run inside Taichi's own calls
+        # not destroyed here: a collection can run inside Taichi's own calls; and at interpreter
+        # exit the module's globals may already be gone (None), with Taichi's trees
+        if self._tree is not None and _pending is not None:
+            _pending.append(self._tree)
 
 
 def free_pending() -> None:
@@ -101,6 +103,12 @@ def make_column_copies(columns: WorkingColumns):
                 w[i, k] = cols[k][i]
 
     return load, store
+
+
+@ti.func
+def no_copy(w: ti.template()):
+    """In place of ``load`` / ``store`` for a kernel that works on the ndarray itself."""
+    pass
 
 
 from ..backend import on_reinit as _on_reinit  # noqa: E402

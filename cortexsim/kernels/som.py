@@ -28,7 +28,7 @@ from functools import lru_cache
 import taichi as ti
 
 from .blocks import make_blocks
-from .columns import WorkingColumns, make_column_copies
+from .columns import WorkingColumns, make_column_copies, no_copy
 from .parallel_online import ParallelOnlineKernel, windowed_sheet
 from .sheet_lattice import make_lattice, make_neighborhood, make_truncated_window
 from .som_candidates import BLOCKS, MIN_UNITS, PARTS, make_candidate_steps, recheck_share
@@ -45,7 +45,8 @@ class SomKernel:
 
     def __init__(self, height: int, width: int, dim: int, periods: tuple[float, ...],
                  torus: bool, mode: str, truncate: float, unroll: int = 8,
-                 n_match: int | None = None, search_ahead: bool | None = None):
+                 n_match: int | None = None, search_ahead: bool | None = None,
+                 columns: bool | None = None):
         self.height, self.width, self.dim = height, width, dim
         self.periods, self.torus, self.mode = periods, torus, mode
         self.truncate = float(truncate)
@@ -56,17 +57,22 @@ class SomKernel:
         self.n_match = M
         trunc = self.truncate
         ops = make_blocks(periods)
-        # the serial kernel works on a copy of the weights in columns (:mod:`.columns`)
-        self._columns = WorkingColumns(N, D)
-        col_ops = make_blocks(periods, columns=self._columns)
-        load_columns, store_columns = make_column_copies(self._columns)
+        # the serial kernel of a large sheet works on a copy of the weights in columns
+        # (:mod:`.columns`); a small one on the weights themselves (it compiles in half the time)
+        columns = N >= MIN_UNITS if columns is None else bool(columns)
+        self.columns = columns
+        self._columns = WorkingColumns(N, D) if columns else None
+        work_ops = make_blocks(periods, columns=self._columns)
+        load_columns, store_columns = (make_column_copies(self._columns) if columns
+                                       else (no_copy, no_copy))
 
         step_window = make_truncated_window(height, width, torus, trunc)
 
         # small sheets compile without the blocks (they would not pay, and compiling them costs ~8 s)
         search_ahead = N >= MIN_UNITS if search_ahead is None else bool(search_ahead)
         self.search_ahead = search_ahead
-        steps = make_candidate_steps(H, W, D, M, col_ops, torus, trunc, step_window, search_ahead)
+        steps = make_candidate_steps(H, W, D, M, work_ops, torus, trunc, step_window, search_ahead,
+                                     chunks=columns)
         # late steps in search-ahead blocks (:mod:`.som_candidates`); the tests raise it to force them
         self.recheck_share = recheck_share(N) if search_ahead else 0.0
 
@@ -130,7 +136,7 @@ class SomKernel:
             return ti.cast(dx * dx + dy * dy, ti.f32)
 
         # dual mode: the same steps, each of two CPU threads on half of the rows (exact)
-        self._two_core = (TwoCoreSomKernel(H, W, D, periods, torus, trunc, n_match, search_ahead)
+        self._two_core = (TwoCoreSomKernel(H, W, D, periods, torus, trunc, n_match, search_ahead, columns)
                           if mode == "dual" else None)
         # parallel mode: the blocked arg-min of eq. [1], then eq. [7] for all units
         self._parallel = ParallelOnlineKernel(N, D, M, ops, ops.scan_argmin, lattice_d2,
@@ -141,7 +147,8 @@ class SomKernel:
 
     def _allocate_serial(self) -> None:
         # the factorised Gaussian's tables of one step
-        self._columns.allocate()
+        if self._columns is not None:
+            self._columns.allocate()
         self._h_row = ti.ndarray(ti.f32, shape=(self.height + 1,))
         self._h_col = ti.ndarray(ti.f32, shape=(self.width + 1,))
         # the search-ahead state: part minima of a block, each unit's last block, the moved list
@@ -182,7 +189,8 @@ class SomKernel:
 @lru_cache(maxsize=64)
 def make_som_kernel(height: int, width: int, dim: int, periods: tuple[float, ...],
                     torus: bool, mode: str, truncate: float = 4.0,
-                    n_match: int | None = None, search_ahead: bool | None = None) -> SomKernel:
+                    n_match: int | None = None, search_ahead: bool | None = None,
+                    columns: bool | None = None) -> SomKernel:
     """A cached :class:`SomKernel` for this structure (compiled on first use).
 
     ``n_match``: only the first n_match dimensions choose the winner; the
@@ -190,6 +198,9 @@ def make_som_kernel(height: int, width: int, dim: int, periods: tuple[float, ...
     dimensions, learned by the same rule [7] but not matched.  None: all
     dimensions.  ``search_ahead``: compile the exact search-ahead blocks of
     :mod:`.som_candidates` (None: for sheets of at least MIN_UNITS units).
+    ``columns``: work on a column copy of the weights, moved in vector
+    instructions (:mod:`.columns`; None: for sheets of at least MIN_UNITS
+    units).  Neither choice changes a result.
     """
     if n_match is not None and not 1 <= n_match <= dim:
         raise ValueError(f"n_match must be in 1..{dim}, got {n_match}")
@@ -198,7 +209,7 @@ def make_som_kernel(height: int, width: int, dim: int, periods: tuple[float, ...
     if not math.isfinite(truncate) or truncate <= 0:
         raise ValueError("truncate must be > 0")
     return SomKernel(height, width, dim, periods, torus, mode, truncate, n_match=n_match,
-                     search_ahead=search_ahead)
+                     search_ahead=search_ahead, columns=columns)
 
 
 from ..backend import on_reinit as _on_reinit  # noqa: E402

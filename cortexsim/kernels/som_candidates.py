@@ -59,11 +59,14 @@ def recheck_share(n_units: int) -> float:
 
 def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: SimpleNamespace,
                          torus: bool, truncate: float, step_window: Callable,
-                         blocks: bool = True) -> SimpleNamespace:
+                         blocks: bool = True, chunks: bool = False) -> SimpleNamespace:
     """Taichi functions of the block scheme for an H x W sheet (rectangular, Gaussian).
 
     ``blocks`` = False compiles ordinary steps only (``winner`` a full scan,
     ``update`` without the moved list): the kernel of a small sheet.
+    ``chunks``: move a row's units C at a time, unrolled, which the compiler
+    vectorises where ``ops`` works on columns (:mod:`.columns`); it costs
+    compile time, so small sheets go unit by unit.
 
     ``plan(sigma, t, t1, share)``
         (L, kind): the block starting at step t, kind >= 0 the index into
@@ -185,29 +188,30 @@ def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: S
             j_lo: ti.i32, c_lo: ti.i32, n: ti.i32):
         """eq. [7] for units j_lo .. j_lo + n - 1 (n > 0) with h = hy h_col[c_lo ..] (h_len entries)."""
         done = 0
-        if ti.static(N >= C and h_len >= C):
+        if ti.static(chunks and N >= C and h_len >= C):
             for ii in range(n // C):
                 # clamped (no-ops) so that the compiler can prove C consecutive addresses
                 j0 = ti.min(ti.max(j_lo + ii * C, 0), N - C)
                 c0 = ti.min(ti.max(c_lo + ii * C, 0), h_len - C)
                 hc = ti.Vector([hy * h_col[c0 + u] for u in ti.static(range(C))])
-                # all loads of the chunk before its stores: one vector per dimension
-                old = ti.Matrix([[ops.weight(w, j0 + u, k) for u in ti.static(range(C))]
-                                 for k in ti.static(range(D))])
                 for k in ti.static(range(D)):
+                    # the chunk's loads before its stores: one vector per dimension
+                    old = ti.Vector([ops.weight(w, j0 + u, k) for u in ti.static(range(C))])
                     for u in ti.static(range(C)):
                         ops.set_weight(w, j0 + u, k,
-                                       ops.wrap_value(old[k, u] + hc[u] * ops.wrap_diff(v[k], old[k, u], k), k))
+                                       ops.wrap_value(old[u] + hc[u] * ops.wrap_diff(v[k], old[u], k), k))
             done = n - n % C
         for q in range(done, n):
             ops.move_toward(w, j_lo + q, v, hy * h_col[c_lo + q])
 
     @ti.func
-    def row_runs(sx: ti.i32, a: ti.i32, b: ti.i32, q: ti.template()):
+    def row_runs(sx: ti.i32, a: ti.i32, b: ti.i32, q: ti.i32):
         """Run q of the columns sx + dx, a <= dx < b, of a row: (lo, hi, first unit's offset)
         with the units at row start + offset + dx for lo <= dx < hi.  On a torus a row
         wraps at most once each way: three runs (shifted by W, 0, -W), some empty."""
-        shift = ti.static((W, 0, -W)[q] if torus else 0)
+        shift = 0
+        if ti.static(torus):
+            shift = W - q * W
         return ti.max(a, -sx - shift), ti.min(b, W - sx - shift), sx + shift
 
     @ti.func
@@ -216,7 +220,7 @@ def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: S
         """eq. [7] for the units of sheet row ``base`` // W at column offsets a <= dx < b from
         the winner's column sx, h = hy h_col[c_base + dx - xlo].  Contiguous runs, so that
         the compiler vectorises them (a table of wrapped columns would be a gather)."""
-        for q in ti.static(range(3 if torus else 1)):
+        for q in range(3 if torus else 1):
             lo, hi, off = row_runs(sx, a, b, q)
             if hi > lo:
                 run(w, v, hy, h_col, h_len, base + off + lo, c_base + lo - xlo, hi - lo)
@@ -225,7 +229,7 @@ def make_candidate_steps(height: int, width: int, dim: int, n_match: int, ops: S
     def track_row(stamp: ti.template(), moved: ti.template(), n: ti.i32, epoch: ti.i32, base: ti.i32,
                   sx: ti.i32, a: ti.i32, b: ti.i32) -> ti.i32:
         """Append the units of move_row's row moved for the first time in this block to ``moved``."""
-        for q in ti.static(range(3 if torus else 1)):
+        for q in range(3 if torus else 1):
             lo, hi, off = row_runs(sx, a, b, q)
             for dx in range(lo, hi):
                 j = base + off + dx

@@ -17,7 +17,7 @@ factorised Gaussian and move per unit; ``tests/test_som_two_core.py``).
 import taichi as ti
 
 from .blocks import make_blocks, make_nearest_in_range
-from .columns import WorkingColumns, make_column_copies
+from .columns import WorkingColumns, make_column_copies, no_copy
 from .sheet_lattice import disc_half_width, make_truncated_window
 from .som_candidates import BLOCKS, PARTS, make_candidate_steps, recheck_share
 from .two_core import (MAX_SLOW, SLOTS, SLOW_SPINS, WAIT_SPINS, claim_role, exchange_buffers, half_bounds,
@@ -29,20 +29,21 @@ MAX_BLOCK = max(BLOCKS)
 class TwoCoreSomKernel:
     """Online steps of an H x W sheet (rectangular, Gaussian, Euclidean) on two threads.
 
-    Arguments as :class:`cortexsim.kernels.som.SomKernel`.  Rows [0, H // 2)
+    Arguments as :class:`cortexsim.kernels.som.SomKernel` (``columns``: resolved, a bool).  Rows [0, H // 2)
     belong to thread 0, the others to thread 1.
     """
 
     def __init__(self, height: int, width: int, dim: int, periods: tuple[float, ...], torus: bool,
-                 truncate: float, n_match: int | None = None, search_ahead: bool = True):
+                 truncate: float, n_match: int | None = None, search_ahead: bool = True,
+                 columns: bool = True):
         H, W, D = height, width, dim
         M = dim if n_match is None else n_match
         self.height, self.width = H, W
         trunc = float(truncate)
         # both threads work on one column copy of the weights (:mod:`.columns`), each on its rows
-        self._columns = WorkingColumns(H * W, D)
+        self._columns = WorkingColumns(H * W, D) if columns else None
         ops = make_blocks(periods, columns=self._columns)
-        load_columns, store_columns = make_column_copies(self._columns)
+        load_columns, store_columns = make_column_copies(self._columns) if columns else (no_copy, no_copy)
         nearest = make_nearest_in_range(ops.sq_dist)
         step_window = make_truncated_window(height, width, torus, trunc)
         split = H // 2  # first row of thread 1
@@ -61,7 +62,7 @@ class TwoCoreSomKernel:
             lo, hi = rows_of(role)
             return nearest(w, ops.stimulus(x, t, M), lo * W, hi * W)
 
-        steps = make_candidate_steps(H, W, D, M, ops, torus, trunc, step_window, search_ahead)
+        steps = make_candidate_steps(H, W, D, M, ops, torus, trunc, step_window, search_ahead, chunks=columns)
         P = steps.parts
         self.recheck_share = recheck_share(H * W) if search_ahead else 0.0
         H_LEN = 2 * (W + 1)  # h_col: one table of W + 1 per thread
@@ -214,7 +215,8 @@ class TwoCoreSomKernel:
             stamp.fill(-1)
             epochs = ti.ndarray(ti.i32, shape=(1,))
             epochs.fill(0)
-            self._columns.allocate()
+            if self._columns is not None:
+                self._columns.allocate()
             self._buffers = (ti.ndarray(ti.f32, shape=(2 * (self.width + 1),)), *exchange_buffers(),
                              ti.ndarray(ti.f32, shape=(self.height + 1,)), ti.ndarray(ti.f32, shape=(self.width + 1,)),
                              ti.ndarray(ti.f32, shape=(MAX_BLOCK, PARTS)),
