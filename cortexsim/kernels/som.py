@@ -58,11 +58,12 @@ class SomKernel:
         trunc = self.truncate
         ops = make_blocks(periods)
         # the serial kernel of a large sheet works on a copy of the weights in columns
-        # (:mod:`.columns`); a small one on the weights themselves (it compiles in half the time)
+        # (:mod:`.columns`); a small one on the weights themselves: the copy and the unrolled
+        # runs add compile time that only a large sheet's steps pay back
         columns = N >= MIN_UNITS if columns is None else bool(columns)
         self.columns = columns
         self._columns = WorkingColumns(N, D) if columns else None
-        work_ops = make_blocks(periods, columns=self._columns)
+        work_ops = make_blocks(periods, columns=self._columns) if columns else ops
         load_columns, store_columns = (make_column_copies(self._columns) if columns
                                        else (no_copy, no_copy))
 
